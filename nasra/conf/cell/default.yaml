@@ -1,0 +1,12 @@
+# The work cell (schema and meaning of every key: nasra.config.CellConfig).
+timestep: 0.002        # physics step, s
+control_hz: 25.0       # policy rate, the paper's 25 Hz -> 20 physics steps per action
+horizon_s: 10.0        # episode time limit, s (truncation, not termination)
+impratio: 5.0          # elliptic-cone friction impedance ratio: keeps grasps from creeping
+seat_clearance: 0.003  # radial clearance of each fixture seat, m
+lateral_tol: 0.005     # success: part base within this of the seat axis, m
+depth_tol: 0.006       # success: part base within this of the seat height, m
+tilt_tol_deg: 10.0     # success: part axis within this of vertical
+hold_s: 0.2            # success: seated and released for this long
+collision_filter_s: 0.005  # low-pass time constant of the collision force, s
+f_limit_n: 140.0       # ISO/TS 15066 hand/finger quasi-static limit, for the safety index

@@ -1,0 +1,5 @@
+# Eq. 1: R = w1*R_task - w2*||F_col||^2 - w3*||delta a||^2 + w4*I_success (weights >= 0).
+w1: 1.0     # R_task: negative staged distance to the current target (grasp pose, then seat), per m
+w2: 1.0e-4  # squared collision force, per N^2 (45 N -> 0.2 per step)
+w3: 0.01    # squared action change, per step
+w4: 50.0    # sparse success reward

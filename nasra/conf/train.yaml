@@ -1,0 +1,19 @@
+# nasra train (the PPO issue fills in the training keys).
+defaults:
+  - nasra_schema
+  - _self_
+  - hydra: default
+  - cell: default
+  - robot: ur5e
+  - gripper: jamming
+  - objects/seen@objects
+  - randomization: default
+  - noise: gaussian
+  - perturbation: pushes
+  - reward: eq1
+  - perception: state
+  - controller: ppo
+  - logger: mlflow
+  - experiment: null
+  - debug: null
+seed: 0

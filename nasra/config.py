@@ -1,0 +1,281 @@
+"""Typed schemas of every config group, and their validation.
+
+Hydra composes `conf/`; `load()` merges the result onto these dataclasses (an unknown key or a wrong
+type fails there) and `validate()` checks values. The sim, task and runners take these objects
+directly, so each parameter has exactly one definition.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+COUPLINGS = ("paper", "decoupled")
+PERCEPTIONS = ("state",)
+
+
+class ConfigError(ValueError):
+    """A bad config value: the CLI prints it on one line and exits with code 2."""
+
+
+@dataclass
+class CellConfig:
+    timestep: float = 0.002  # physics step, s
+    control_hz: float = 25.0  # policy rate (the paper's 25 Hz); substeps = 1 / (control_hz * timestep)
+    horizon_s: float = 10.0  # episode time limit (truncation), s
+    impratio: float = 5.0  # friction-to-normal impedance ratio (elliptic cones; helps grasps hold)
+    table_center: list[float] = field(default_factory=lambda: [0.35, 0.0])
+    table_half_size: list[float] = field(default_factory=lambda: [0.7, 0.7, 0.02])
+    table_friction: float = 0.8
+    pick_center: list[float] = field(default_factory=lambda: [0.45, -0.25])
+    pick_half_extent: list[float] = field(default_factory=lambda: [0.06, 0.06])
+    fixture_pos: list[float] = field(default_factory=lambda: [0.45, 0.3])
+    fixture_half_size: list[float] = field(default_factory=lambda: [0.15, 0.15])
+    fixture_height: float = 0.02
+    seat_offsets: dict[str, list[float]] = field(
+        default_factory=lambda: {"pin": [-0.075, -0.075], "bore": [0.075, -0.075], "boss": [-0.075, 0.075], "cradle": [0.075, 0.075]}
+    )
+    seat_clearance: float = 0.003  # radial clearance of every seat, m
+    seat_nominal: dict[str, dict[str, float]] = field(
+        default_factory=lambda: {
+            "pin": {"bore_radius": 0.01},
+            "bore": {"radius": 0.013},
+            "boss": {"inner_radius": 0.029},
+            "cradle": {},
+        }
+    )
+    lateral_tol: float = 0.005  # seated: base centre within this of the seat point, m
+    cradle_lateral_tol: float = 0.02  # the cradle is wider than its parts
+    depth_tol: float = 0.006  # seated: base within this of the seat height, m
+    tilt_tol_deg: float = 10.0  # seated: part axis within this of vertical
+    hold_s: float = 0.2  # seated, released and still for this long
+    camera_height: float = 1.2
+    camera_fovy: float = 60.0
+    collision_filter_s: float = 0.005  # time constant of the low-pass on the collision force (see metrics)
+    f_limit_n: float = 140.0  # ISO/TS 15066 quasi-static limit, hand/fingers (safety index)
+
+    @property
+    def substeps(self) -> int:
+        return max(1, int(round(1.0 / (self.control_hz * self.timestep))))
+
+
+@dataclass
+class RobotConfig:
+    kv: list[float] = field(default_factory=lambda: [400.0, 400.0, 250.0, 40.0, 40.0, 40.0])  # velocity-servo gain, N*m*s/rad
+    armature: list[float] = field(default_factory=lambda: [0.4, 0.4, 0.2, 0.05, 0.05, 0.05])  # rotor inertia, kg*m^2
+    damping: float = 0.5  # joint viscous friction, N*m*s/rad
+    base_pos: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    home: list[float] = field(default_factory=lambda: [2.78, -1.9, 1.9, -1.571, -1.571, 0.0])  # rad
+    home_noise: float = 0.05  # uniform +- randomization of the home pose, rad
+    speed_scale: float = 1.0  # action 1.0 = this fraction of the joint speed limit
+
+
+@dataclass
+class GripperConfig:
+    coupling: str = "paper"  # paper: closure c = alpha (7-D action); decoupled: separate closure (8-D)
+    alpha_min: float = 0.0  # alpha range the action maps to
+    alpha_max: float = 1.0
+    k_soft: float = 0.2  # finger-joint stiffness un-jammed (alpha=0), N*m/rad
+    kappa: float = 10.0  # jammed / un-jammed stiffness ratio
+    b_soft: float = 0.01  # joint damping at alpha=0, N*m*s/rad (constant damping ratio above)
+    max_torque: float = 3.0  # pneumatic torque limit per joint, N*m
+    palm_radius: float = 0.04
+    finger_radius: float = 0.036  # radius of the finger roots on the palm
+    link_lengths: list[float] = field(default_factory=lambda: [0.045, 0.04, 0.035])
+    link_radius: float = 0.009
+    link_mass: float = 0.02  # kg per segment
+    palm_mass: float = 0.35
+    theta_open: list[float] = field(default_factory=lambda: [-0.35, 0.0, 0.0])  # rest angles at c=0 (positive curls in)
+    theta_closed: list[float] = field(default_factory=lambda: [1.1, 0.6, 0.4])  # rest angles at c=1
+    pad_solref: list[float] = field(default_factory=lambda: [0.01, 1.0])  # soft pads: time constant, damping ratio
+    pad_friction: float = 1.0
+    tcp_offset: float = 0.11  # grasp centre below the flange, m
+
+    def stiffness(self, alpha):
+        return self.k_soft * (1.0 + (self.kappa - 1.0) * alpha)
+
+    def damping(self, alpha):
+        return self.b_soft * np.sqrt(self.stiffness(alpha) / self.k_soft)
+
+    def rest_angles(self, closure: float) -> np.ndarray:
+        lo, hi = np.asarray(self.theta_open), np.asarray(self.theta_closed)
+        return lo + closure * (hi - lo)
+
+
+@dataclass
+class PartConfig:
+    name: str = "???"
+    kind: str = "???"  # gear | shaft | housing | cylinder | sphere (nasra.sim.parts.KINDS)
+    dims: dict[str, float] = field(default_factory=dict)  # kind-specific dimensions, m
+    mass: Optional[float] = None  # kg; None: from density 1000
+    friction: float = 0.8
+
+
+@dataclass
+class ObjectsConfig:
+    name: str = "seen"
+    parts: list[PartConfig] = field(default_factory=list)
+
+
+@dataclass
+class RandomizationConfig:
+    mass_scale: list[float] = field(default_factory=lambda: [0.8, 1.2])  # [1, 1] switches it off
+    friction_scale: list[float] = field(default_factory=lambda: [0.8, 1.2])
+    size_scale: list[float] = field(default_factory=lambda: [0.97, 1.03])
+
+
+@dataclass
+class NoiseConfig:
+    q: float = 0.002  # joint position std, rad
+    qd: float = 0.02  # joint velocity std, rad/s
+    f_ext: float = 1.0  # external-force estimate std, N (torques: N*m)
+    tactile: float = 0.05  # touch sensor std, N
+    part_pos: float = 0.002  # perceived part position std, m
+    part_yaw: float = 0.03  # perceived part yaw std, rad
+    target_pos: float = 0.0005  # perceived seat position std, m
+
+
+@dataclass
+class PerturbationConfig:
+    rate_hz: float = 0.3  # mean rate of random pushes (Poisson), 1/s; 0 switches them off
+    force_n: list[float] = field(default_factory=lambda: [5.0, 25.0])  # magnitude range, N
+    duration_s: float = 0.15
+    links: list[str] = field(default_factory=lambda: ["link3", "link4", "link5"])
+
+
+@dataclass
+class RewardConfig:
+    w1: float = 1.0  # weight of R_task, the negative staged distance to the current target (m)
+    w2: float = 1e-4  # weight of ||F_col||^2, the squared collision force (N^2)
+    w3: float = 0.01  # weight of ||delta a||^2, the squared action change
+    w4: float = 50.0  # weight of I_success, the sparse assembly reward
+
+
+@dataclass
+class PerceptionConfig:
+    kind: str = "state"  # state: noisy true poses (more kinds come with the perception issue)
+
+
+@dataclass
+class LoggerConfig:
+    tracking_uri: Optional[str] = None  # None: the embedded sqlite store runs/mlflow.db
+    experiment: str = "nasra"
+
+
+@dataclass
+class EvalConfig:
+    trials: int = 500
+    seed: int = 0  # trial i uses seed + i
+    workers: Optional[int] = None  # None: one per core
+    videos: int = 0
+    deterministic: bool = True
+
+
+@dataclass
+class SimRunConfig:
+    episodes: int = 3
+    policy: str = "scripted"  # scripted | random | hold
+
+
+@dataclass
+class NasraConfig:
+    cell: CellConfig = field(default_factory=CellConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    gripper: GripperConfig = field(default_factory=GripperConfig)
+    objects: ObjectsConfig = field(default_factory=ObjectsConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    controller: Any = None  # built with _target_ (see conf/controller)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    sim: SimRunConfig = field(default_factory=SimRunConfig)
+    train: Any = None
+    report: Any = None
+    bench: Any = None
+    experiment: Any = None
+    debug: Any = None
+    seed: int = 0
+    out: Optional[str] = None  # output path of export-xml / gripper (default: the run dir)
+    noise_enabled: bool = True  # master switches, for quick ablations
+    perturbation_enabled: bool = True
+    randomization_enabled: bool = True
+
+
+def register_schema() -> None:
+    """Make `nasra_schema` available to the defaults lists: composition itself is then typed."""
+    from hydra.core.config_store import ConfigStore
+
+    ConfigStore.instance().store(name="nasra_schema", node=NasraConfig)
+
+
+register_schema()
+
+
+def load(cfg: DictConfig | dict) -> NasraConfig:
+    """Composed Hydra config -> validated dataclasses. Raises ConfigError with a one-line reason."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(NasraConfig), cfg)
+        obj = OmegaConf.to_object(merged)
+    except OmegaConfBaseException as e:
+        raise ConfigError(_one_line(e)) from None
+    assert isinstance(obj, NasraConfig)
+    validate(obj)
+    return obj
+
+
+def _one_line(e: Exception) -> str:
+    msg = str(e).strip().splitlines()
+    return msg[0] if msg else type(e).__name__
+
+
+def _check(cond: bool, key: str, why: str) -> None:
+    if not cond:
+        raise ConfigError(f"{key}: {why}")
+
+
+def validate(c: NasraConfig) -> None:
+    from nasra.sim.parts import KINDS
+
+    _check(c.cell.timestep > 0, "cell.timestep", f"must be > 0, got {c.cell.timestep}")
+    _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
+    _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")
+    _check(c.cell.seat_clearance >= 0, "cell.seat_clearance", "must be >= 0")
+    for w in ("w1", "w2", "w3", "w4"):
+        v = getattr(c.reward, w)
+        _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
+    g = c.gripper
+    _check(g.coupling in COUPLINGS, "gripper.coupling", f"unknown coupling '{g.coupling}' (choose from {', '.join(COUPLINGS)})")
+    for k in ("alpha_min", "alpha_max"):
+        v = getattr(g, k)
+        _check(0.0 <= v <= 1.0, f"gripper.{k}", f"alpha bounds lie in [0, 1], got {v}")
+    _check(g.alpha_min <= g.alpha_max, "gripper.alpha_min", "must not exceed gripper.alpha_max")
+    _check(g.kappa >= 1.0, "gripper.kappa", f"stiffness ratio must be >= 1, got {g.kappa}")
+    _check(g.k_soft > 0, "gripper.k_soft", "must be > 0")
+    n = len(g.link_lengths)
+    _check(n >= 3, "gripper.link_lengths", f"a finger needs at least 3 links, got {n}")
+    _check(len(g.theta_open) == n and len(g.theta_closed) == n, "gripper.theta_open", "one rest angle per finger link")
+    _check(len(c.objects.parts) > 0, "objects.parts", "the object set is empty")
+    for i, p in enumerate(c.objects.parts):
+        _check(p.kind in KINDS, f"objects.parts[{i}].kind", f"unknown part kind '{p.kind}' (choose from {', '.join(KINDS)})")
+        _check(p.mass is None or p.mass > 0, f"objects.parts[{i}].mass", "must be > 0")
+    _check(c.perception.kind in PERCEPTIONS, "perception.kind", f"unknown perception '{c.perception.kind}' (available: {', '.join(PERCEPTIONS)})")
+    for k in ("mass_scale", "friction_scale", "size_scale"):
+        lo_hi = getattr(c.randomization, k)
+        _check(len(lo_hi) == 2 and 0 < lo_hi[0] <= lo_hi[1], f"randomization.{k}", f"needs [low, high] with 0 < low <= high, got {lo_hi}")
+    _check(c.perturbation.rate_hz >= 0, "perturbation.rate_hz", "must be >= 0")
+    _check(c.eval.trials > 0, "eval.trials", f"must be > 0, got {c.eval.trials}")
+    _check(c.eval.workers is None or c.eval.workers > 0, "eval.workers", "must be > 0")
+    _check(c.eval.videos >= 0, "eval.videos", "must be >= 0")
+
+
+def default_workers() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

@@ -1,0 +1,216 @@
+"""`nasra eval`: paired N-trial evaluations. Trial i uses seed eval.seed + i for everything random in it,
+so every controller faces the same situations. One record per trial goes to <run dir>/trials.parquet
+as it finishes (atomic rewrite), so an interrupted eval rerun with the same run dir resumes."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+import pandas as pd
+from omegaconf import OmegaConf
+from tqdm import tqdm
+
+from nasra.config import NasraConfig, default_workers
+from nasra.control import make_controller
+from nasra.rollout import run_episode
+from nasra.stats import bootstrap_mean, wilson
+from nasra.task.assembly import AssemblyTask
+
+TRIALS_FILE = "trials.parquet"
+COLUMNS = [
+    "trial", "seed", "controller", "objects", "part", "kind", "success", "cycle_time_s", "peak_impact_force_n",
+    "assembly_force_n", "safety_index", "failure_reason", "return", "steps", "sim_time_s",
+]  # fmt: skip
+
+_worker: dict[str, Any] = {}
+
+
+def _init_worker(cfg: NasraConfig, run_dir: Optional[str]) -> None:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
+    _worker.update(cfg=cfg, task=AssemblyTask(cfg), controller=make_controller(cfg), run_dir=run_dir)
+
+
+def _run_trial(trial: int) -> dict:
+    cfg: NasraConfig = _worker["cfg"]
+    task, controller = _worker["task"], _worker["controller"]
+    seed = cfg.eval.seed + trial
+    recorder = None
+    if trial < cfg.eval.videos and _worker["run_dir"]:
+        from nasra.video import EpisodeRecorder
+
+        recorder = EpisodeRecorder(Path(_worker["run_dir"]) / "videos" / f"trial_{trial:04d}.mp4")
+    rec = run_episode(task, controller, seed, on_step=recorder)
+    if recorder is not None:
+        recorder.close()
+    return {"trial": trial, "controller": controller.name, "objects": cfg.objects.name, **rec}
+
+
+def read_trials(path: Path) -> pd.DataFrame:
+    return pd.read_parquet(path) if path.exists() else pd.DataFrame(columns=COLUMNS)
+
+
+def _write_atomic(df: pd.DataFrame, path: Path) -> None:
+    tmp = path.with_suffix(".parquet.tmp")
+    df.sort_values("trial").to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+
+
+def summarize(df: pd.DataFrame, f_limit: float) -> dict[str, float]:
+    """The eval's metrics (design.md): success with Wilson 95 %, mean cycle time over successes and mean
+    peak impact force with bootstrap 95 %, p95 peak force, safety index max(0, 1 - F_peak/F_limit) averaged
+    over trials (each trial's own peak)."""
+    n = len(df)
+    k = int(df["success"].sum())
+    lo, hi = wilson(k, n)
+    cyc = df.loc[df["success"].astype(bool), "cycle_time_s"].to_numpy(dtype=float)
+    force = df["peak_impact_force_n"].to_numpy(dtype=float)
+    safety = np.maximum(0.0, 1.0 - force / f_limit)
+    c_lo, c_hi = bootstrap_mean(cyc)
+    f_lo, f_hi = bootstrap_mean(force)
+    s_lo, s_hi = bootstrap_mean(safety)
+    return {
+        "trials": n,
+        "success_rate": k / n if n else float("nan"),
+        "success_ci_low": lo,
+        "success_ci_high": hi,
+        "cycle_time_s": float(cyc.mean()) if cyc.size else float("nan"),
+        "cycle_time_ci_low": c_lo,
+        "cycle_time_ci_high": c_hi,
+        "peak_force_mean_n": float(force.mean()) if n else float("nan"),
+        "peak_force_ci_low": f_lo,
+        "peak_force_ci_high": f_hi,
+        "peak_force_p95_n": float(np.percentile(force, 95)) if n else float("nan"),
+        "safety_index": float(safety.mean()) if n else float("nan"),
+        "safety_ci_low": s_lo,
+        "safety_ci_high": s_hi,
+        "mean_return": float(df["return"].mean()) if n else float("nan"),
+    }
+
+
+def format_summary(name: str, objects: str, s: dict[str, float]) -> str:
+    pct = 100.0
+    return (
+        f"{name} on {objects} parts, {s['trials']} trials\n"
+        f"  success     {pct * s['success_rate']:5.1f} %  (Wilson 95 %: {pct * s['success_ci_low']:.1f}-{pct * s['success_ci_high']:.1f})\n"
+        f"  cycle time  {s['cycle_time_s']:5.2f} s  (successes; bootstrap 95 %: {s['cycle_time_ci_low']:.2f}-{s['cycle_time_ci_high']:.2f})\n"
+        f"  peak impact {s['peak_force_mean_n']:5.1f} N  mean (95 %: {s['peak_force_ci_low']:.1f}-{s['peak_force_ci_high']:.1f}), p95 {s['peak_force_p95_n']:.1f} N\n"
+        f"  safety idx  {s['safety_index']:5.3f}    max(0, 1 - F_peak / F_limit), trial mean"
+    )
+
+
+def _check_resume(df: pd.DataFrame, cfg: NasraConfig, controller_name: str, path: Path) -> None:
+    from nasra.cli import UserError
+
+    if df.empty:
+        return
+    wrong = df[(df["seed"] != cfg.eval.seed + df["trial"]) | (df["controller"] != controller_name) | (df["objects"] != cfg.objects.name)]
+    if len(wrong):
+        row = wrong.iloc[0]
+        raise UserError(
+            f"{path} holds trials of another eval (controller={row['controller']}, objects={row['objects']}, seed={row['seed']} "
+            f"for trial {row['trial']}); pick a new hydra.run.dir"
+        )
+
+
+def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> pd.DataFrame:
+    """Run the trials not yet in run_dir/trials.parquet; return the whole table."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    path = run_dir / TRIALS_FILE
+    controller = make_controller(cfg)  # fail fast (bad checkpoint, bad kwargs) before starting workers
+    df = read_trials(path)
+    _check_resume(df, cfg, controller.name, path)
+    df = df[df["trial"] < cfg.eval.trials]
+    have = set(int(t) for t in df["trial"])
+    todo = [i for i in range(cfg.eval.trials) if i not in have]
+    if have:
+        print(f"resuming {path}: {len(have)} trials done, {len(todo)} to run")
+    rows = df.to_dict("records")
+    workers = max(1, min(cfg.eval.workers or default_workers(), len(todo) or 1))
+    bar = tqdm(total=cfg.eval.trials, initial=len(have), desc=f"eval {controller.name}", unit="trial", disable=not progress, dynamic_ncols=True)
+
+    def collect(rec: dict) -> None:
+        rows.append(rec)
+        _write_atomic(pd.DataFrame(rows, columns=COLUMNS), path)
+        bar.update(1)
+        bar.set_postfix(success=f"{np.mean([r['success'] for r in rows]):.1%}")
+
+    try:
+        if workers == 1:
+            _init_worker(cfg, str(run_dir))
+            for i in todo:
+                collect(_run_trial(i))
+        else:
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_init_worker, initargs=(cfg, str(run_dir))) as pool:
+                pending = {pool.submit(_run_trial, i) for i in todo}
+                try:
+                    while pending:
+                        finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                        for fut in finished:
+                            collect(fut.result())
+                except BaseException:
+                    for fut in pending:
+                        fut.cancel()
+                    raise
+    finally:
+        bar.close()
+    return pd.DataFrame(rows, columns=COLUMNS).sort_values("trial").reset_index(drop=True)
+
+
+def main(cfg: NasraConfig, run_dir: Path) -> int:
+    df = run_trials(cfg, run_dir)
+    summary = summarize(df, cfg.cell.f_limit_n)
+    name = df["controller"].iloc[0] if len(df) else "?"
+    print(format_summary(name, cfg.objects.name, summary))
+    log_eval(cfg, run_dir, name, summary)
+    return 0
+
+
+def log_eval(cfg: NasraConfig, run_dir: Path, controller: str, summary: dict[str, float]) -> str:
+    """One MLflow run per eval: params, summary metrics, trials table + resolved config, query tags."""
+    import mlflow
+
+    from nasra.tracking import experiment_id, git_commit
+
+    config_path = run_dir / "config.yaml"
+    config_path.write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+    commit = git_commit()
+    tags = {
+        "nasra.command": "eval",
+        "nasra.controller": controller,
+        "nasra.objects": cfg.objects.name,
+        "nasra.git_commit": commit,
+        "nasra.run_dir": str(run_dir.resolve()),
+    }
+    with mlflow.start_run(experiment_id=experiment_id(cfg.logger), run_name=f"eval-{controller}-{cfg.objects.name}", tags=tags) as run:
+        mlflow.log_params(
+            {
+                "controller": controller,
+                "objects": cfg.objects.name,
+                "trials": summary["trials"],
+                "seed": cfg.eval.seed,
+                "perception": cfg.perception.kind,
+                "noise": cfg.noise_enabled,
+                "perturbation": cfg.perturbation_enabled,
+                "randomization": cfg.randomization_enabled,
+                "deterministic": cfg.eval.deterministic,
+            }
+        )
+        mlflow.log_metrics({k: float(v) for k, v in summary.items() if np.isfinite(v)})
+        mlflow.log_artifact(str(run_dir / TRIALS_FILE))
+        mlflow.log_artifact(str(config_path))
+        videos = run_dir / "videos"
+        if videos.is_dir():
+            mlflow.log_artifacts(str(videos), artifact_path="videos")
+        print(f"logged MLflow run {run.info.run_id} ({mlflow.get_tracking_uri()})")
+        return run.info.run_id

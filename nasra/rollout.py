@@ -1,0 +1,81 @@
+"""`nasra sim`, `nasra export-xml`, `nasra gripper`: look at the cell before training on it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import mujoco
+
+from nasra.config import NasraConfig
+from nasra.control import make_controller
+from nasra.sim.cell import build_spec
+from nasra.task.assembly import AssemblyTask
+from nasra.task.metrics import safety_index
+
+
+def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[AssemblyTask, dict], None] | None = None) -> dict:
+    """One episode of a controller on the task; returns the per-trial record (the eval's too)."""
+    obs, info = task.reset(seed)
+    controller.reset(task, obs)
+    ret, steps, term, trunc = 0.0, 0, False, False
+    while not (term or trunc):
+        obs, r, term, trunc, info = task.step(controller.act(obs, info))
+        ret += r
+        steps += 1
+        if on_step is not None:
+            on_step(task, info)
+    success = bool(info["is_success"])
+    return {
+        "seed": seed,
+        "part": info["part"],
+        "kind": task.cell.part.kind,
+        "success": success,
+        "cycle_time_s": float(task.success_time) if success else float("nan"),
+        "peak_impact_force_n": float(task.peak_collision),
+        "assembly_force_n": float(task.peak_assembly),
+        "safety_index": safety_index(task.peak_collision, task.cfg.cell.f_limit_n),
+        "failure_reason": "" if success else (info.get("failure_reason") or "timeout"),
+        "return": float(ret),
+        "steps": steps,
+        "sim_time_s": float(info["sim_time"]),
+    }
+
+
+def simulate(cfg: NasraConfig, run_dir: Path) -> int:
+    task = AssemblyTask(cfg)
+    controller = make_controller(cfg)
+    print(f"nasra sim: controller={controller.name} objects={cfg.objects.name} episodes={cfg.sim.episodes} run_dir={run_dir}")
+    for ep in range(cfg.sim.episodes):
+        rec = run_episode(task, controller, cfg.seed + ep)
+        print(
+            f"episode {ep}: part={rec['part']:<14} success={rec['success']!s:<5} steps={rec['steps']:<4} "
+            f"return={rec['return']:9.2f} peak_impact={rec['peak_impact_force_n']:7.2f} N "
+            f"cycle_time={rec['cycle_time_s']:.2f} s {rec['failure_reason']}"
+        )
+    return 0
+
+
+def export_xml(cfg: NasraConfig, run_dir: Path) -> int:
+    """Write the composed cell (first part of the object set) as MJCF."""
+    part = cfg.objects.parts[0]
+    spec, _ = build_spec(cfg.cell, cfg.robot, cfg.gripper, part)
+    spec.compile()
+    out = Path(cfg.out) if cfg.out else run_dir / f"nasra_cell_{part.name}.xml"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(spec.to_xml())
+    mujoco.MjModel.from_xml_path(str(out))  # the file must load on its own
+    print(f"wrote {out} (view it: python -m mujoco.viewer --mjcf={out})")
+    return 0
+
+
+def gripper(cfg: NasraConfig, run_dir: Path) -> int:
+    from nasra.sim.characterize import characterize
+
+    out = Path(cfg.out) if cfg.out else run_dir
+    result = characterize(cfg, out)
+    print(result.get("table", result))
+    return 0
+
+
+

@@ -1,0 +1,298 @@
+"""The assembly MDP (paper sections 3.2-3.3, 4.1), shared by every adapter and controller.
+
+One episode: one part at a random pose in the pick region, the arm at a randomized home pose; pick the
+part and seat it on its fixture seat. Ends in success, failure (part off the table, physics divergence)
+or truncation at the horizon. Each step holds one Command for `cell.substeps` physics steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from nasra import names
+from nasra.config import NasraConfig
+from nasra.control.hybrid import ArmServo, Command
+from nasra.sim.cell import BuiltCell, build_cell
+from nasra.sim.gripper import GripperDrive
+from nasra.task import rewards
+from nasra.task.metrics import ContactMeter, tilt_deg
+from nasra.task.uncertainty import PushSchedule, randomize_part, trial_streams
+
+N_ARM = 6
+
+
+@dataclass
+class ObsLayout:
+    """Slices of the flat observation vector (for readers, perception swaps and tests)."""
+
+    sizes: dict[str, int]
+
+    def slices(self) -> dict[str, slice]:
+        out, i = {}, 0
+        for k, n in self.sizes.items():
+            out[k] = slice(i, i + n)
+            i += n
+        return out
+
+    @property
+    def dim(self) -> int:
+        return sum(self.sizes.values())
+
+
+def action_dim(cfg: NasraConfig) -> int:
+    return 7 if cfg.gripper.coupling == "paper" else 8
+
+
+def obs_layout(cfg: NasraConfig) -> ObsLayout:
+    n_tactile = names.N_FINGERS * len(cfg.gripper.link_lengths)
+    return ObsLayout(
+        {
+            "q": 6, "qd": 6, "f_ext": 6, "tactile": n_tactile, "prev_action": action_dim(cfg),
+            "tcp_pos": 3, "tcp_rot": 6, "part_pos": 3, "part_yaw": 2, "part_extent": 2,
+            "target_pos": 3, "part_minus_tcp": 3, "target_minus_part": 3, "time_frac": 1,
+        }
+    )  # fmt: skip
+
+
+class AssemblyTask:
+    def __init__(self, cfg: NasraConfig):
+        self.cfg = cfg
+        nz = cfg.noise
+        n_tactile = names.N_FINGERS * len(cfg.gripper.link_lengths)
+        self.noise_std = np.concatenate(
+            [[nz.q] * 6, [nz.qd] * 6, [nz.f_ext] * 6, [nz.tactile] * n_tactile, [nz.part_pos] * 3, [nz.part_yaw], [nz.target_pos] * 3]
+        )  # one std per noisy observation entry, drawn in one call per step
+        if not cfg.noise_enabled:
+            self.noise_std = np.zeros_like(self.noise_std)
+        self.substeps = cfg.cell.substeps
+        self.control_dt = self.substeps * cfg.cell.timestep
+        self.max_steps = int(round(cfg.cell.horizon_s / self.control_dt))
+        self.layout = obs_layout(cfg)
+        self.n_action = action_dim(cfg)
+        self.alpha_range = (cfg.gripper.alpha_min, cfg.gripper.alpha_max)
+        self.cell: BuiltCell | None = None
+
+    # ----------------------------------------------------------------- reset
+    def reset(self, seed: int) -> tuple[np.ndarray, dict]:
+        cfg = self.cfg
+        self.seed = seed
+        scene, self.noise_rng, push_rng = trial_streams(seed)
+        part = cfg.objects.parts[scene.integers(len(cfg.objects.parts))]
+        part = randomize_part(cfg, part, scene)
+        self.cell = build_cell(cfg.cell, cfg.robot, cfg.gripper, part)
+        m = self.model = self.cell.model
+        d = self.data = mujoco.MjData(m)
+        self.kin = mujoco.MjData(m)  # scratch data: the controller's own kinematics of measured q
+        self.servo = ArmServo(m, cfg.robot)
+        self.drive = GripperDrive(m, cfg.gripper)
+        self.meter = ContactMeter(m, cfg.cell.collision_filter_s)
+        self.ids = _Ids(m)
+        home = np.asarray(cfg.robot.home) + scene.uniform(-1, 1, N_ARM) * cfg.robot.home_noise
+        d.qpos[:N_ARM] = home
+        c = cfg.cell
+        xy = np.asarray(c.pick_center) + scene.uniform(-1, 1, 2) * np.asarray(c.pick_half_extent)
+        yaw = scene.uniform(-np.pi, np.pi)
+        qa = self.ids.part_qpos
+        d.qpos[qa : qa + 3] = [xy[0], xy[1], 0.0005]
+        d.qpos[qa + 3 : qa + 7] = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+        link_ids = {n: m.body(n).id for n in names.ARM_LINKS}
+        self.pushes = PushSchedule(cfg.perturbation, cfg.perturbation_enabled, c.horizon_s, push_rng, link_ids)
+        self.drive.apply(d, 0.0, 0.0)
+        self.servo.command_velocity(d, np.zeros(N_ARM))
+        mujoco.mj_forward(m, d)
+        self.step_count = 0
+        self.prev_action = np.zeros(self.n_action)
+        self.seated_since: float | None = None
+        self.success_time: float | None = None
+        self.peak_collision = 0.0
+        self.peak_assembly = 0.0
+        self.held = False
+        self.ever_held = False
+        self.alpha = self.closure = 0.0
+        self.qacc_warnings = 0
+        self.mass_vec = np.zeros(m.nv)
+        self.jac = np.zeros((6, m.nv))
+        self.meter.attach(d)
+        return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
+
+    # ------------------------------------------------------------------ step
+    def command_from_action(self, action: np.ndarray) -> Command:
+        """Policy action -> Command: [-1, 1] joint velocities scaled to the speed limits, alpha in
+        [0, 1] mapped onto [alpha_min, alpha_max]; closure = alpha (paper coupling) or its own entry."""
+        a = np.asarray(action, dtype=float)
+        lo, hi = self.alpha_range
+        alpha = lo + float(np.clip(a[6], 0.0, 1.0)) * (hi - lo)
+        closure = alpha if self.n_action == 7 else float(np.clip(a[7], 0.0, 1.0))
+        qd = np.clip(a[:N_ARM], -1.0, 1.0) * self.servo.speed_limit
+        return Command(alpha, closure, qd=qd, action=a)
+
+    def step(self, cmd: Command) -> tuple[np.ndarray, float, bool, bool, dict]:
+        m, d = self.model, self.data
+        self.alpha, self.closure = cmd.alpha, cmd.closure
+        self.drive.apply(d, cmd.alpha, cmd.closure)
+        if cmd.qd is not None:
+            self.servo.command_velocity(d, cmd.qd)
+        self.pushes.apply(d.xfrc_applied, d.time)
+        meter, law, step = self.meter, cmd.torque_law, mujoco.mj_step
+        step_collision = step_assembly = 0.0
+        for _ in range(self.substeps):
+            if law is not None:
+                self.servo.command_torque(d, law(d))
+            step(m, d)
+            meter.sample()
+            if meter.collision > step_collision:
+                step_collision = meter.collision
+            if meter.assembly > step_assembly:
+                step_assembly = meter.assembly
+        self.step_count += 1
+        self.peak_collision = max(self.peak_collision, step_collision)
+        self.peak_assembly = max(self.peak_assembly, step_assembly)
+
+        diverged = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0 or not np.isfinite(d.qpos).all()
+        self.held = meter.fingers_on_part() >= 2
+        self.ever_held |= self.held
+        success = self._update_success(d.time)
+        part_pos = d.xpos[self.ids.part_body]
+        off_table = part_pos[2] < -0.05 or np.any(np.abs(part_pos[:2] - self.cfg.cell.table_center) > self.cfg.cell.table_half_size[:2])
+        failure = "physics_divergence" if diverged else ("part_off_table" if off_table else "")
+        terminated = success or bool(failure)
+        truncated = not terminated and self.step_count >= self.max_steps
+
+        action = cmd.action if cmd.action is not None else self._implied_action(cmd)
+        terms = {
+            "task": rewards.task_term(self._grasp_distance(), self._seat_distance(), self.held),
+            "collision": rewards.collision_term(step_collision),
+            "smoothness": rewards.smoothness_term(action, self.prev_action),
+            "success": rewards.success_term(success),
+        }
+        reward = rewards.total(self.cfg.reward, terms)
+        self.prev_action = action
+        obs = self._observe() if not diverged else np.zeros(self.layout.dim)
+        info = self._info(terms, step_collision, step_assembly)
+        info["failure_reason"] = failure or ("timeout" if truncated else "")
+        return obs, float(reward), terminated, truncated, info
+
+    def _implied_action(self, cmd: Command) -> np.ndarray:
+        """The 7/8-D action a scripted command corresponds to (for the smoothness term)."""
+        qd = cmd.qd if cmd.qd is not None else self.data.qvel[:N_ARM]
+        lo, hi = self.alpha_range
+        a_alpha = 0.0 if hi == lo else (cmd.alpha - lo) / (hi - lo)
+        a = [*np.clip(qd / self.servo.speed_limit, -1, 1), a_alpha]
+        return np.asarray(a if self.n_action == 7 else a + [cmd.closure])
+
+    # --------------------------------------------------------------- success
+    def seated(self) -> bool:
+        c = self.cfg.cell
+        d = self.data
+        base = d.xpos[self.ids.part_body]
+        seat = self.cell.seat_pos
+        lateral = np.linalg.norm(base[:2] - seat[:2])
+        tol = c.cradle_lateral_tol if self.cell.part.kind in ("cylinder", "sphere") else c.lateral_tol
+        depth_ok = abs(base[2] - seat[2]) <= c.depth_tol
+        tilt_ok = self.cell.geometry.symmetric or tilt_deg(d.xquat[self.ids.part_body]) <= c.tilt_tol_deg
+        return bool(lateral <= tol and depth_ok and tilt_ok)
+
+    def _update_success(self, t: float) -> bool:
+        if self.seated() and not self.held:
+            if self.seated_since is None:
+                self.seated_since = t
+            if t - self.seated_since >= self.cfg.cell.hold_s - 1e-9:
+                self.success_time = t
+                return True
+        else:
+            self.seated_since = None
+        return False
+
+    # ----------------------------------------------------------- observation
+    def grasp_point(self) -> np.ndarray:
+        d = self.data
+        z_axis = d.xmat[self.ids.part_body].reshape(3, 3)[:, 2]
+        return d.xpos[self.ids.part_body] + self.cell.geometry.grasp_height * z_axis
+
+    def _grasp_distance(self) -> float:
+        return float(np.linalg.norm(self.data.site_xpos[self.ids.tcp] - self.grasp_point()))
+
+    def _seat_distance(self) -> float:
+        return float(np.linalg.norm(self.data.xpos[self.ids.part_body] - self.cell.seat_pos))
+
+    def external_wrench(self) -> np.ndarray:
+        """F_ext at the tool from the arm's actuator efforts (as from motor currents):
+        tau_ext = M qacc + bias - tau_actuator - tau_passive on the arm joints, mapped through J^T."""
+        m, d = self.model, self.data
+        mujoco.mj_mulM(m, d, self.mass_vec, d.qacc)
+        tau = (self.mass_vec + d.qfrc_bias - d.qfrc_actuator - d.qfrc_passive)[:N_ARM]
+        jac = self.jac
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], self.ids.tcp)
+        j = jac[:, :N_ARM]
+        return np.linalg.solve(j @ j.T + 1e-4 * np.eye(6), j @ tau)
+
+    def _observe(self) -> np.ndarray:
+        d = self.data
+        e = self.noise_std * self.noise_rng.standard_normal(self.noise_std.size) if self.cfg.noise_enabled else self.noise_std
+        n_t = self.ids.touch.size
+        q = d.qpos[:N_ARM] + e[0:6]
+        qd = d.qvel[:N_ARM] + e[6:12]
+        f_ext = self.external_wrench() + e[12:18]
+        tactile = d.sensordata[self.ids.touch] + e[18 : 18 + n_t]
+        rest = e[18 + n_t :]
+        kin = self.kin
+        kin.qpos[:N_ARM] = q
+        mujoco.mj_kinematics(self.model, kin)
+        tcp = kin.site_xpos[self.ids.tcp].copy()
+        rot = kin.site_xmat[self.ids.tcp].reshape(3, 3)[:, :2].T.ravel()
+        part_pos = d.xpos[self.ids.part_body] + rest[0:3]
+        yaw = _yaw(d.xquat[self.ids.part_body]) + rest[3]
+        geom = self.cell.geometry
+        target = self.cell.seat_pos + rest[4:7]
+        obs = np.concatenate(
+            [q, qd, f_ext, tactile, self.prev_action, tcp, rot, part_pos, [np.cos(yaw), np.sin(yaw)],
+             [geom.radius, geom.height], target, part_pos - tcp, target - part_pos,
+             [self.step_count / self.max_steps]]
+        )  # fmt: skip
+        return obs.astype(np.float32)
+
+    def _info(self, terms: dict | None, collision: float, assembly: float) -> dict:
+        d = self.data
+        info = {
+            "is_success": self.success_time is not None,
+            "collision_force": float(collision),
+            "assembly_force": float(assembly),
+            "peak_collision_force": self.peak_collision,
+            "stiffness": self.alpha,
+            "closure": self.closure,
+            "phase": self.phase(),
+            "sim_time": float(d.time),
+            "part": self.cell.part.name,
+            "held": self.held,
+        }
+        for k, v in (terms or {"task": 0.0, "collision": 0.0, "smoothness": 0.0, "success": 0.0}).items():
+            info[f"reward_{k}"] = float(v)
+        return info
+
+    def phase(self) -> str:
+        if self.success_time is not None:
+            return "seated"
+        if self.held:
+            lateral = np.linalg.norm(self.data.xpos[self.ids.part_body][:2] - self.cell.seat_pos[:2])
+            return "insert" if lateral < 0.03 else "transport"
+        return "release" if self.ever_held and self.seated() else "approach"
+
+
+class _Ids:
+    def __init__(self, m: mujoco.MjModel):
+        self.part_body = m.body(names.PART).id
+        self.part_qpos = int(m.jnt_qposadr[m.joint(names.PART_JOINT).id])
+        self.tcp = m.site(names.TCP_SITE).id
+        touch = []
+        for s in range(m.nsensor):
+            if m.sensor(s).name.startswith("finger") and "_touch" in m.sensor(s).name:
+                touch.extend(range(m.sensor_adr[s], m.sensor_adr[s] + m.sensor_dim[s]))
+        self.touch = np.asarray(touch)
+
+
+def _yaw(quat: np.ndarray) -> float:
+    w, x, y, z = quat
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))

@@ -1,0 +1,93 @@
+"""The MDP: Gymnasium API, Eq. 1, info contents, action bounds."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import nasra  # noqa: F401  (registers nasra/Assembly-v0)
+from nasra.cli import compose_config
+from nasra.config import RewardConfig
+from nasra.task import rewards
+from nasra.task.assembly import AssemblyTask
+
+INFO_KEYS = {"is_success", "collision_force", "stiffness", "closure", "phase", "sim_time",
+             "reward_task", "reward_collision", "reward_smoothness", "reward_success"}  # fmt: skip
+
+
+def test_check_env_passes():
+    env = gym.make("nasra/Assembly-v0")
+    check_env(env.unwrapped, skip_render_check=True)
+    assert env.unwrapped.model.nu == 15 and env.unwrapped.data is not None
+
+
+def test_spaces_and_info():
+    env = gym.make("nasra/Assembly-v0")
+    assert env.action_space.shape == (7,)
+    assert np.allclose(env.action_space.low, [-1] * 6 + [0]) and np.allclose(env.action_space.high, 1)
+    obs, info = env.reset(seed=3)
+    assert obs.shape == env.observation_space.shape and np.isfinite(obs).all()
+    obs, r, term, trunc, info = env.step(env.action_space.sample())
+    assert INFO_KEYS <= set(info) and np.isfinite(r)
+
+
+def test_decoupled_coupling_has_8d_action():
+    cfg = compose_config("sim", ["gripper.coupling=decoupled"])
+    env = gym.make("nasra/Assembly-v0", cfg=cfg)
+    assert env.action_space.shape == (8,)
+    task = env.unwrapped.task
+    env.reset(seed=0)
+    cmd = task.command_from_action(np.array([0, 0, 0, 0, 0, 0, 0.2, 0.9]))
+    assert cmd.alpha == pytest.approx(0.2) and cmd.closure == pytest.approx(0.9)
+    paper = AssemblyTask(compose_config("sim", []))
+    paper.reset(0)
+    assert paper.command_from_action(np.array([0, 0, 0, 0, 0, 0, 0.3])).closure == pytest.approx(0.3)
+
+
+def test_action_bounds_are_enforced():
+    task = AssemblyTask(compose_config("sim", []))
+    task.reset(0)
+    cmd = task.command_from_action(np.array([5, -5, 0, 0, 0, 0, 7.0]))
+    assert np.allclose(np.abs(cmd.qd[:2]), np.pi) and cmd.alpha == 1.0
+    low = compose_config("sim", ["gripper.alpha_min=0.2", "gripper.alpha_max=0.6"])
+    t2 = AssemblyTask(low)
+    t2.reset(0)
+    assert t2.command_from_action(np.r_[np.zeros(6), 0.0]).alpha == pytest.approx(0.2)
+    assert t2.command_from_action(np.r_[np.zeros(6), 1.0]).alpha == pytest.approx(0.6)
+
+
+def test_eq1_on_hand_built_terms():
+    w = RewardConfig(w1=2.0, w2=0.5, w3=3.0, w4=10.0)
+    terms = {"task": -0.3, "collision": 4.0, "smoothness": 0.25, "success": 1.0}
+    assert rewards.total(w, terms) == pytest.approx(2.0 * -0.3 - 0.5 * 4.0 - 3.0 * 0.25 + 10.0)
+    assert rewards.collision_term(3.0) == 9.0
+    assert rewards.smoothness_term(np.array([1.0, 0.0]), np.array([0.0, 2.0])) == 5.0
+    # continuity at the hand-over: tool exactly at the grasp pose, held or not, same value
+    assert rewards.task_term(0.0, 0.4, held=False) == rewards.task_term(0.0, 0.4, held=True) == -0.4
+    assert rewards.task_term(0.1, 0.4, held=False) == pytest.approx(-0.5)
+
+
+def test_step_reward_equals_eq1_of_its_terms():
+    cfg = compose_config("sim", [])
+    task = AssemblyTask(cfg)
+    task.reset(1)
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        a = np.r_[rng.uniform(-0.5, 0.5, 6), rng.uniform(0, 1)]
+        _, r, *_, info = task.step(task.command_from_action(a))
+        w = cfg.reward
+        expect = w.w1 * info["reward_task"] - w.w2 * info["reward_collision"] - w.w3 * info["reward_smoothness"] + w.w4 * info["reward_success"]
+        assert r == pytest.approx(expect)
+        assert info["reward_collision"] == pytest.approx(info["collision_force"] ** 2)
+        # the task term is the staged distance recomputed from the true state
+        seat = np.linalg.norm(task.data.xpos[task.ids.part_body] - task.cell.seat_pos)
+        grasp = np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
+        assert info["reward_task"] == pytest.approx(-(seat + (0 if info["held"] else grasp)))
+
+
+def test_truncation_at_horizon_not_termination():
+    cfg = compose_config("sim", ["cell.horizon_s=0.4"])
+    task = AssemblyTask(cfg)
+    task.reset(0)
+    flags = [task.step(task.command_from_action(np.zeros(7)))[2:4] for _ in range(10)]
+    assert flags[-1] == (False, True) and all(f == (False, False) for f in flags[:-1])
