@@ -1,0 +1,105 @@
+"""nasra eval: records, resume, determinism across worker counts, statistics, MLflow contents."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats as sps
+
+from nasra.cli import main
+from nasra.evaluate import TRIALS_FILE, summarize
+from nasra.stats import bootstrap_mean, wilson
+
+SHORT = ["cell.horizon_s=0.8"]
+
+
+def run_eval(tmp: Path, run: str, *overrides: str) -> pd.DataFrame:
+    run_dir = tmp / run
+    main(["eval", f"hydra.run.dir={run_dir}", f"logger.tracking_uri=sqlite:///{tmp / 'mlflow.db'}", *SHORT, *overrides])
+    return pd.read_parquet(run_dir / TRIALS_FILE)
+
+
+def test_records_of_a_few_trials(tmp_path):
+    df = run_eval(tmp_path, "a", "controller=random", "eval.trials=3", "eval.workers=1", "eval.seed=100")
+    assert list(df["trial"]) == [0, 1, 2]
+    assert list(df["seed"]) == [100, 101, 102]
+    assert set(df["part"]) <= {"gear", "shaft", "housing"}
+    assert (df["steps"] == 20).all()  # 0.8 s at 25 Hz, nobody succeeds at random
+    assert (~df["success"]).all() and (df["failure_reason"] == "timeout").all()
+    assert (df["peak_impact_force_n"] >= 0).all() and df["cycle_time_s"].isna().all()
+    assert np.allclose(df["safety_index"], np.maximum(0, 1 - df["peak_impact_force_n"] / 140.0))
+
+
+def test_same_table_whatever_the_worker_count(tmp_path):
+    one = run_eval(tmp_path, "w1", "controller=random", "eval.trials=4", "eval.workers=1")
+    two = run_eval(tmp_path, "w2", "controller=random", "eval.trials=4", "eval.workers=2")
+    pd.testing.assert_frame_equal(one, two)
+
+
+def test_resume_after_interruption_loses_and_duplicates_nothing(tmp_path):
+    full = run_eval(tmp_path, "full", "controller=random", "eval.trials=5", "eval.workers=1")
+    # an eval stopped midway: only trials 0, 1 and 3 made it to disk
+    run_dir = tmp_path / "cut"
+    run_dir.mkdir()
+    full[full["trial"].isin([0, 1, 3])].to_parquet(run_dir / TRIALS_FILE, index=False)
+    resumed = run_eval(tmp_path, "cut", "controller=random", "eval.trials=5", "eval.workers=2")
+    assert list(resumed["trial"]) == [0, 1, 2, 3, 4]
+    pd.testing.assert_frame_equal(resumed.reset_index(drop=True), full.reset_index(drop=True))
+
+
+def test_resume_refuses_another_evals_table(tmp_path, capsys):
+    run_eval(tmp_path, "x", "controller=random", "eval.trials=2", "eval.workers=1")
+    with pytest.raises(SystemExit) as exc:
+        run_eval(tmp_path, "x", "controller=hold", "eval.trials=2", "eval.workers=1")
+    assert exc.value.code == 2 and "another eval" in capsys.readouterr().err
+
+
+def test_wilson_matches_scipy():
+    for k, n in [(0, 10), (8, 10), (392, 500), (500, 500), (471, 500)]:
+        ci = sps.binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+        assert wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-9)
+
+
+def test_bootstrap_interval_of_a_normal_mean():
+    x = np.random.default_rng(1).normal(5.0, 2.0, size=400)
+    lo, hi = bootstrap_mean(x)
+    se = x.std(ddof=1) / np.sqrt(x.size)
+    assert lo == pytest.approx(x.mean() - 1.96 * se, abs=0.15 * se * 1.96)
+    assert hi == pytest.approx(x.mean() + 1.96 * se, abs=0.15 * se * 1.96)
+    assert bootstrap_mean(x) == (lo, hi)  # fixed seed: reproducible
+
+
+def test_summary_arithmetic():
+    df = pd.DataFrame({"success": [True, False, True, True], "cycle_time_s": [4.0, np.nan, 5.0, 6.0],
+                       "peak_impact_force_n": [14.0, 70.0, 0.0, 28.0], "return": [1.0, 2.0, 3.0, 4.0]})  # fmt: skip
+    s = summarize(df, f_limit=140.0)
+    assert s["success_rate"] == 0.75 and s["cycle_time_s"] == 5.0
+    assert s["peak_force_mean_n"] == 28.0
+    assert s["safety_index"] == pytest.approx(np.mean([0.9, 0.5, 1.0, 0.8]))
+
+
+def test_mlflow_run_holds_what_report_needs(tmp_path):
+    import mlflow
+
+    df = run_eval(tmp_path, "m", "controller=random", "eval.trials=3", "eval.workers=1")
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    runs = mlflow.search_runs(experiment_names=["nasra"], filter_string="tags.`nasra.controller` = 'random' and tags.`nasra.objects` = 'seen'")
+    assert len(runs) == 1
+    run = runs.iloc[0]
+    assert run["metrics.success_rate"] == df["success"].mean()
+    assert run["metrics.peak_force_mean_n"] == pytest.approx(df["peak_impact_force_n"].mean())
+    assert run["params.trials"] == "3" and run["tags.nasra.git_commit"]
+    local = mlflow.artifacts.download_artifacts(run_id=run["run_id"], artifact_path=TRIALS_FILE, dst_path=str(tmp_path / "dl"))
+    pd.testing.assert_frame_equal(pd.read_parquet(local), df)
+
+
+def test_videos_of_the_first_trials(tmp_path):
+    import imageio.v3 as iio
+
+    run_eval(tmp_path, "v", "controller=random", "eval.trials=2", "eval.workers=1", "eval.videos=1")
+    videos = sorted((tmp_path / "v" / "videos").glob("*.mp4"))
+    assert [v.name for v in videos] == ["trial_0000.mp4"]
+    frames = np.stack(list(iio.imiter(videos[0])))
+    assert frames.shape[0] == 20 and frames.shape[2] == 640  # one frame a control step, two views side by side
+    assert frames.std() > 5  # a real picture, not a blank frame
