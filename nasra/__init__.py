@@ -1,6 +1,11 @@
 """NASRA: Neuro-Adaptive Soft-Rigid Architecture, in MuJoCo."""
 
-import gymnasium as gym
+import os
+
+# headless rendering by default (set MUJOCO_GL=glfw for a window, osmesa for software GL); read by mujoco at import
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import gymnasium as gym  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -27,6 +27,7 @@ class CellConfig:
     timestep: float = 0.002  # physics step, s
     control_hz: float = 25.0  # policy rate (the paper's 25 Hz); substeps = 1 / (control_hz * timestep)
     horizon_s: float = 10.0  # episode time limit (truncation), s
+    integrator: str = "implicit"  # MuJoCo integrator; implicitfast (no Coriolis derivatives) lets held parts spin up and diverge
     impratio: float = 5.0  # friction-to-normal impedance ratio (elliptic cones; helps grasps hold)
     table_center: list[float] = field(default_factory=lambda: [0.35, 0.0])
     table_half_size: list[float] = field(default_factory=lambda: [0.7, 0.7, 0.02])
@@ -90,7 +91,7 @@ class GripperConfig:
     link_mass: float = 0.02  # kg per segment
     palm_mass: float = 0.35
     theta_open: list[float] = field(default_factory=lambda: [-0.35, 0.0, 0.0])  # rest angles at c=0 (positive curls in)
-    theta_closed: list[float] = field(default_factory=lambda: [1.1, 0.6, 0.4])  # rest angles at c=1
+    theta_closed: list[float] = field(default_factory=lambda: [1.0, -1.0, 0.0])  # rest angles at c=1: distal links stay parallel
     pad_solref: list[float] = field(default_factory=lambda: [0.01, 1.0])  # soft pads: time constant, damping ratio
     pad_friction: float = 1.0
     tcp_offset: float = 0.11  # grasp centre below the flange, m
@@ -111,7 +112,7 @@ class PartConfig:
     name: str = "???"
     kind: str = "???"  # gear | shaft | housing | cylinder | sphere (nasra.sim.parts.KINDS)
     dims: dict[str, float] = field(default_factory=dict)  # kind-specific dimensions, m
-    mass: Optional[float] = None  # kg; None: from density 1000
+    mass: float | None = None  # kg; None: from density 1000
     friction: float = 0.8
 
 
@@ -162,7 +163,7 @@ class PerceptionConfig:
 
 @dataclass
 class LoggerConfig:
-    tracking_uri: Optional[str] = None  # None: the embedded sqlite store runs/mlflow.db
+    tracking_uri: str | None = None  # None: the embedded sqlite store runs/mlflow.db
     experiment: str = "nasra"
 
 
@@ -170,7 +171,7 @@ class LoggerConfig:
 class EvalConfig:
     trials: int = 500
     seed: int = 0  # trial i uses seed + i
-    workers: Optional[int] = None  # None: one per core
+    workers: int | None = None  # None: one per core
     videos: int = 0
     deterministic: bool = True
 
@@ -202,7 +203,7 @@ class NasraConfig:
     experiment: Any = None
     debug: Any = None
     seed: int = 0
-    out: Optional[str] = None  # output path of export-xml / gripper (default: the run dir)
+    out: str | None = None  # output path of export-xml / gripper (default: the run dir)
     noise_enabled: bool = True  # master switches, for quick ablations
     perturbation_enabled: bool = True
     randomization_enabled: bool = True

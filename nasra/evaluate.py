@@ -8,7 +8,7 @@ import multiprocessing as mp
 import os
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -30,7 +30,7 @@ COLUMNS = [
 _worker: dict[str, Any] = {}
 
 
-def _init_worker(cfg: NasraConfig, run_dir: Optional[str]) -> None:
+def _init_worker(cfg: NasraConfig, run_dir: str | None) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     try:
         import torch

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import mujoco
 
@@ -74,7 +74,10 @@ def gripper(cfg: NasraConfig, run_dir: Path) -> int:
 
     out = Path(cfg.out) if cfg.out else run_dir
     result = characterize(cfg, out)
-    print(result.get("table", result))
+    print(Path(result["files"]["md"]).read_text())
+    print(f"tip stiffness ratio alpha=1 / alpha=0: {result['ratio']:.2f} (kappa = {result['kappa']:g})")
+    for kind, path in result["files"].items():
+        print(f"wrote {kind}: {path}")
     return 0
 
 

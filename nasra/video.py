@@ -2,16 +2,12 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import mujoco  # noqa: E402
-
-from nasra import names  # noqa: E402
+from nasra import names
 
 PANEL_H, PANEL_W = 240, 320
 

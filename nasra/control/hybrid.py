@@ -8,7 +8,7 @@ Gripper: see nasra.sim.gripper.GripperDrive.
 
 from __future__ import annotations
 
-from typing import Callable, Optional
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -61,9 +61,9 @@ class Command:
         self,
         alpha: float,
         closure: float,
-        qd: Optional[np.ndarray] = None,
-        torque_law: Optional[TorqueLaw] = None,
-        action: Optional[np.ndarray] = None,
+        qd: np.ndarray | None = None,
+        torque_law: TorqueLaw | None = None,
+        action: np.ndarray | None = None,
     ):
         if (qd is None) == (torque_law is None):
             raise ValueError("a Command takes exactly one of qd or torque_law")

@@ -7,7 +7,7 @@ renders the overhead camera headless (MUJOCO_GL=egl or osmesa).
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any
 
 import gymnasium as gym
 import mujoco
@@ -18,7 +18,7 @@ from nasra.config import NasraConfig, load
 from nasra.task.assembly import AssemblyTask, action_dim
 
 
-def default_config(overrides: Optional[list[str]] = None) -> NasraConfig:
+def default_config(overrides: list[str] | None = None) -> NasraConfig:
     """The composed default config (conf/sim.yaml) with Hydra-style overrides."""
     from nasra.cli import compose_config
 
@@ -28,7 +28,7 @@ def default_config(overrides: Optional[list[str]] = None) -> NasraConfig:
 class AssemblyEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
-    def __init__(self, cfg: NasraConfig | dict | None = None, overrides: Optional[list[str]] = None, render_mode: Optional[str] = None,
+    def __init__(self, cfg: NasraConfig | dict | None = None, overrides: list[str] | None = None, render_mode: str | None = None,
                  width: int = 320, height: int = 240):  # fmt: skip
         if cfg is None:
             cfg = default_config(overrides)
@@ -53,7 +53,7 @@ class AssemblyEnv(gym.Env):
     def data(self) -> mujoco.MjData:
         return self.task.data
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None):
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         trial_seed = seed if seed is not None else int(self.np_random.integers(2**31))
         obs, info = self.task.reset(trial_seed)

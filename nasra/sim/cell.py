@@ -33,7 +33,7 @@ def build_spec(cell: CellConfig, robot: RobotConfig, grip: GripperConfig, part: 
     spec.compiler.degree = False  # every angle in this project is in radians
     opt = spec.option
     opt.timestep = cell.timestep
-    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{cell.integrator.upper()}")
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     opt.impratio = cell.impratio
     spec.visual.global_.offwidth = 640

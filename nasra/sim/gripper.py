@@ -16,7 +16,6 @@ import numpy as np
 from nasra import names
 from nasra.config import GripperConfig
 
-
 PALM_HALF_HEIGHT = 0.015
 
 
@@ -109,15 +108,20 @@ class GripperDrive:
         ]
         self.ids = np.asarray(ids)
         self.model = model
-        self.state: tuple[float, float] | None = None
+        self.alpha: float | None = None
+        self.closure: float | None = None
+        self.rest = np.zeros(len(ids))
 
     def apply(self, data: mujoco.MjData, alpha: float, closure: float) -> None:
-        if self.state == (alpha, closure):
-            return
-        self.state = (alpha, closure)
-        k = self.p.stiffness(alpha)
-        m = self.model
-        m.actuator_gainprm[self.ids, 0] = k
-        m.actuator_biasprm[self.ids, 1] = -k
-        m.actuator_biasprm[self.ids, 2] = -self.p.damping(alpha)
-        data.ctrl[self.ids] = np.tile(self.p.rest_angles(closure), names.N_FINGERS)
+        """Write stiffness/damping into the model (only when alpha changed) and the rest angles into data."""
+        if self.alpha != alpha:
+            self.alpha = alpha
+            k = self.p.stiffness(alpha)
+            m = self.model
+            m.actuator_gainprm[self.ids, 0] = k
+            m.actuator_biasprm[self.ids, 1] = -k
+            m.actuator_biasprm[self.ids, 2] = -self.p.damping(alpha)
+        if self.closure != closure:
+            self.closure = closure
+            self.rest = np.tile(self.p.rest_angles(closure), names.N_FINGERS)
+        data.ctrl[self.ids] = self.rest

@@ -8,8 +8,8 @@ A part kind is a builder for the part and one for its seat; a user adds a part b
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import mujoco
 import numpy as np

@@ -3,6 +3,7 @@ timestep: 0.002        # physics step, s
 control_hz: 25.0       # policy rate, the paper's 25 Hz -> 20 physics steps per action
 horizon_s: 10.0        # episode time limit, s (truncation, not termination)
 impratio: 5.0          # elliptic-cone friction impedance ratio: keeps grasps from creeping
+integrator: implicit   # implicitfast drops the Coriolis derivatives: a held part spins up and diverges (measured)
 seat_clearance: 0.003  # radial clearance of each fixture seat, m
 lateral_tol: 0.005     # success: part base within this of the seat axis, m
 depth_tol: 0.006       # success: part base within this of the seat height, m

@@ -8,7 +8,7 @@ b_soft: 0.01         # joint damping at alpha=0, N*m*s/rad; scales with sqrt(k) 
 max_torque: 3.0      # pneumatic torque limit per finger joint, N*m
 link_lengths: [0.045, 0.04, 0.035]  # finger links from root to tip, m
 theta_open: [-0.35, 0.0, 0.0]       # rest angles at closure 0, rad (positive curls inward)
-theta_closed: [1.1, 0.6, 0.4]       # rest angles at closure 1, rad
+theta_closed: [1.0, -1.0, 0.0]      # rest angles at closure 1: the root curls in, the distal links stay parallel (pads, not tips, grip)
 pad_solref: [0.01, 1.0]  # soft pads: contact time constant (s) and damping ratio
 pad_friction: 1.0
 tcp_offset: 0.11     # grasp centre below the flange, m
