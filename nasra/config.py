@@ -179,7 +179,6 @@ class EvalConfig:
 @dataclass
 class SimRunConfig:
     episodes: int = 3
-    policy: str = "scripted"  # scripted | random | hold
 
 
 @dataclass

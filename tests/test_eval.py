@@ -103,3 +103,17 @@ def test_videos_of_the_first_trials(tmp_path):
     frames = np.stack(list(iio.imiter(videos[0])))
     assert frames.shape[0] == 20 and frames.shape[2] == 640  # one frame a control step, two views side by side
     assert frames.std() > 5  # a real picture, not a blank frame
+
+
+def test_scripted_baselines_seat_parts_and_differ_as_the_physics_says(tmp_path):
+    """Three paired trials per baseline with noise and pushes on (the full 10 s horizon)."""
+    pid = run_eval(tmp_path, "pid", "controller=pid_rigid", "eval.trials=3", "eval.workers=1", "cell.horizon_s=10.0")
+    imp = run_eval(tmp_path, "imp", "controller=impedance_soft", "eval.trials=3", "eval.workers=1", "cell.horizon_s=10.0")
+    assert list(pid["part"]) == list(imp["part"])  # paired: the same situations
+    for df in (pid, imp):
+        assert df["success"].all(), df[["part", "failure_reason"]]
+        # the success event: seated and released for 0.2 s, within the horizon, on a control step
+        assert np.allclose(df["cycle_time_s"], df["steps"] * 0.04)
+        assert (df["cycle_time_s"] < 10.0).all() and (df["peak_impact_force_n"] < 140.0).all()
+    # compliant Cartesian impedance at moderate speed is slower than the rigid PID (paper: 6.8 vs 4.2 s)
+    assert imp["cycle_time_s"].mean() > pid["cycle_time_s"].mean()

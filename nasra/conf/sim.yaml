@@ -12,11 +12,11 @@ defaults:
   - perturbation: pushes
   - reward: eq1
   - perception: state
-  - controller: random
+  - controller: pid_rigid
   - logger: mlflow
   - experiment: null
   - debug: null
 seed: 0
 sim:
   episodes: 3      # episodes to roll out
-  policy: random   # random | hold (scripted baselines come with nasra eval)
+

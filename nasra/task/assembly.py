@@ -136,6 +136,7 @@ class AssemblyTask:
         if cmd.qd is not None:
             self.servo.command_velocity(d, cmd.qd)
         self.pushes.apply(d.xfrc_applied, d.time)
+        t_start = d.time
         meter, law, step = self.meter, cmd.torque_law, mujoco.mj_step
         step_collision = step_assembly = 0.0
         for _ in range(self.substeps):
@@ -151,7 +152,12 @@ class AssemblyTask:
         self.peak_collision = max(self.peak_collision, step_collision)
         self.peak_assembly = max(self.peak_assembly, step_assembly)
 
-        diverged = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0 or not np.isfinite(d.qpos).all()
+        # MuJoCo resets the data itself after a blow-up (time jumps back) and counts a warning
+        diverged = (
+            d.time < t_start + 0.5 * self.control_dt
+            or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+            or not np.isfinite(d.qpos).all()
+        )
         self.held = meter.fingers_on_part() >= 2
         self.ever_held |= self.held
         success = self._update_success(d.time)
