@@ -1,4 +1,4 @@
-# nasra train (the PPO issue fills in the training keys).
+# nasra train controller=ppo: TorchRL PPO (hyperparameters: conf/controller/ppo.yaml, controller.hparams).
 defaults:
   - nasra_schema
   - _self_
@@ -17,3 +17,4 @@ defaults:
   - experiment: null
   - debug: null
 seed: 0
+resume: null   # a training run dir: continue from its checkpoints/last.pt

@@ -2,16 +2,27 @@
 
 from __future__ import annotations
 
+from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 
 from nasra.config import ConfigError, NasraConfig
 
 
 def make_controller(cfg: NasraConfig):
+    from nasra.cli import UserError as UserErrorBase
+
     spec = dict(cfg.controller or {})
     if "_target_" not in spec:
         raise ConfigError(f"controller '{spec.get('name', '?')}' is not runnable here (no _target_ in its config)")
     name = spec.pop("name", spec["_target_"].rsplit(".", 1)[-1])
-    controller = instantiate(spec, _convert_="all")
+    try:
+        controller = instantiate(spec, _convert_="all")
+    except InstantiationException as e:
+        cause = e.__cause__
+        while cause is not None and not isinstance(cause, (ConfigError, UserErrorBase)):
+            cause = cause.__cause__
+        if cause is not None:
+            raise cause from None
+        raise ConfigError(f"controller '{name}': {str(e).splitlines()[-1]}") from None
     controller.name = name
     return controller

@@ -1,2 +1,25 @@
-# The NASRA policy (TorchRL PPO). Training comes with the PPO issue; keys are added there.
+# The NASRA policy (TorchRL PPO). `nasra train controller=ppo` trains it; `nasra eval controller=ppo` evaluates it.
+_target_: nasra.rl.policy.PPOController
 name: ppo
+checkpoint: null       # eval: checkpoint file, training run dir or MLflow run id; null: latest finished local run, else reports/policy
+deterministic: true    # eval acts with the distribution's mode; false samples (seeded per trial)
+hparams:               # training (schema: nasra.config.PPOConfig)
+  total_frames: 2000000        # environment steps, the paper's budget
+  num_envs: 32                 # MuJoCo datas stepped by the one batched TorchRL env
+  frames_per_batch: 4096       # frames collected per PPO iteration (num_envs x 128 steps)
+  env_threads: 2               # threads stepping chunks of envs (mj_step releases the GIL)
+  epochs: 5                    # passes over each batch
+  minibatch_size: 512          # frames per gradient step
+  lr: 3.0e-4                   # Adam learning rate
+  gamma: 0.99                  # discount (horizon 250 steps)
+  lmbda: 0.95                  # GAE lambda
+  clip_epsilon: 0.2            # PPO ratio clip
+  entropy_coeff: 1.0e-3        # entropy bonus weight
+  critic_coeff: 0.5            # value-loss weight
+  max_grad_norm: 0.5           # gradient clipping
+  hidden: [256, 256]           # MLP widths of actor and critic
+  init_log_std: -0.5           # initial log std of the action distribution (before tanh)
+  checkpoint_every_frames: 100000  # atomic checkpoint period
+  eval_every_frames: 200000    # deterministic evaluation period
+  eval_trials: 20              # fixed trials of that evaluation (seeds eval_seed + i)
+  eval_seed: 1000000           # far from the 500-trial eval's seeds 0..499

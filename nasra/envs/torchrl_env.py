@@ -1,0 +1,116 @@
+"""Batched TorchRL env: one EnvBase with batch_size=[N] stepping N AssemblyTasks (N MjModel/MjData pairs)
+on the shared task code. A small thread pool steps chunks of tasks in parallel: mj_step releases the
+GIL, so on 2 cores two chunks overlap their physics."""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from nasra.config import NasraConfig
+from nasra.task.assembly import AssemblyTask
+
+INFO_KEYS = ("success", "collision_force", "alpha", "held")
+
+
+class BatchedAssemblyEnv(EnvBase):
+    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0):
+        super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
+        self.cfg = cfg
+        self.num_envs = num_envs
+        self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
+        task = self.tasks[0]
+        obs_dim, act_dim = task.layout.dim, task.n_action
+        n = num_envs
+        low = torch.tensor([-1.0] * 6 + [0.0] * (act_dim - 6)).expand(n, act_dim)
+        self.action_spec = Bounded(low=low, high=torch.ones(n, act_dim), shape=(n, act_dim))
+        self.observation_spec = Composite(
+            observation=Unbounded(shape=(n, obs_dim)),
+            **{k: Unbounded(shape=(n, 1)) for k in INFO_KEYS},
+            shape=(n,),
+        )
+        self.reward_spec = Unbounded(shape=(n, 1))
+        self.done_spec = Composite(
+            done=Categorical(2, shape=(n, 1), dtype=torch.bool),
+            terminated=Categorical(2, shape=(n, 1), dtype=torch.bool),
+            truncated=Categorical(2, shape=(n, 1), dtype=torch.bool),
+            shape=(n,),
+        )
+        self.obs = np.zeros((n, obs_dim), dtype=np.float32)
+        self.info = np.zeros((n, len(INFO_KEYS)), dtype=np.float32)
+        self.reward = np.zeros((n, 1), dtype=np.float32)
+        self.term = np.zeros((n, 1), dtype=bool)
+        self.trunc = np.zeros((n, 1), dtype=bool)
+        self.threads = max(1, min(threads, n))
+        self.chunks = np.array_split(np.arange(n), self.threads)
+        self.pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
+        self._set_seed(seed)
+
+    def _set_seed(self, seed: int | None) -> None:
+        self.seed_rng = np.random.default_rng(seed)
+
+    def _map(self, fn, idx_sets) -> None:
+        if self.pool is None:
+            for idx in idx_sets:
+                fn(idx)
+        else:
+            list(self.pool.map(fn, idx_sets))
+
+    def _reset_some(self, idx: np.ndarray, seeds: np.ndarray) -> None:
+        for i, s in zip(idx, seeds):
+            obs, _ = self.tasks[i].reset(int(s))
+            self.obs[i] = obs
+            self.info[i] = 0.0
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict["_reset"].reshape(-1).numpy()
+        else:
+            mask = np.ones(self.num_envs, dtype=bool)
+        idx = np.flatnonzero(mask)
+        seeds = self.seed_rng.integers(0, 2**31 - 1, size=idx.size)  # drawn in env order: deterministic
+        by_chunk = [(idx[np.isin(idx, c)], seeds[np.isin(idx, c)]) for c in self.chunks]
+        self._map(lambda pair: self._reset_some(*pair), by_chunk)
+        self.term[:] = False
+        self.trunc[:] = False
+        return self._out(reward=False)
+
+    def _step_some(self, idx: np.ndarray, actions: np.ndarray) -> None:
+        for i in idx:
+            task = self.tasks[i]
+            obs, r, term, trunc, info = task.step(task.command_from_action(actions[i]))
+            self.obs[i] = obs
+            self.reward[i, 0] = r
+            self.term[i, 0] = term
+            self.trunc[i, 0] = trunc
+            self.info[i] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        actions = tensordict["action"].detach().numpy().astype(np.float64)
+        self._map(lambda idx: self._step_some(idx, actions), self.chunks)
+        return self._out(reward=True)
+
+    def _out(self, reward: bool) -> TensorDictBase:
+        out = {
+            "observation": torch.from_numpy(self.obs.copy()),
+            "terminated": torch.from_numpy(self.term.copy()),
+            "truncated": torch.from_numpy(self.trunc.copy()),
+            "done": torch.from_numpy(self.term | self.trunc),
+        }
+        info = torch.from_numpy(self.info.copy())
+        for j, k in enumerate(INFO_KEYS):
+            out[k] = info[:, j : j + 1]
+        if reward:
+            out["reward"] = torch.from_numpy(self.reward.copy())
+        return TensorDict(out, batch_size=self.batch_size)
+
+    def close(self, **kwargs) -> None:
+        if self.pool is not None:
+            self.pool.shutdown()
+            self.pool = None
+        super().close(**kwargs)

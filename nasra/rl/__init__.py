@@ -1,0 +1,1 @@
+"""NASRA policy learning with TorchRL (PPO)."""

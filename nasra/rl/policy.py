@@ -1,0 +1,105 @@
+"""`controller=ppo` for evaluation: a trained actor with its frozen observation normalization."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+from torchrl.envs.transforms import ObservationNorm
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from nasra.control.hybrid import Command
+from nasra.rl import checkpoint
+from nasra.rl.models import make_actor
+
+SHIPPED = Path(__file__).resolve().parents[2] / "reports" / "policy" / "policy.pt"
+TRAIN_RUNS = Path("runs") / "train"
+
+
+def resolve_checkpoint(spec: Optional[str]) -> Path:
+    """A checkpoint file, a training run dir, an MLflow run id; default: the latest finished local
+    training run, else the shipped policy."""
+    from nasra.cli import UserError
+    from nasra.rl.train import DONE_MARKER
+
+    if spec:
+        p = Path(spec)
+        if p.is_file():
+            return p
+        if p.is_dir():
+            for name in (checkpoint.FINAL, checkpoint.LAST):
+                if (p / "checkpoints" / name).is_file():
+                    return p / "checkpoints" / name
+            raise UserError(f"controller.checkpoint={spec}: no checkpoints/final.pt or last.pt in that run dir")
+        if len(spec) == 32 and all(c in "0123456789abcdef" for c in spec):
+            return _from_mlflow(spec)
+        raise UserError(f"controller.checkpoint={spec}: not a file, a run dir or an MLflow run id")
+    finished = sorted((d for d in TRAIN_RUNS.glob("*") if (d / DONE_MARKER).exists()), key=lambda d: d.stat().st_mtime)
+    if finished:
+        return finished[-1] / "checkpoints" / checkpoint.FINAL
+    if SHIPPED.is_file():
+        return SHIPPED
+    raise UserError("no PPO checkpoint: train one (nasra train controller=ppo) or pass controller.checkpoint=<path|run dir|MLflow run id>")
+
+
+def _from_mlflow(run_id: str) -> Path:
+    import mlflow
+
+    from nasra.cli import UserError
+
+    try:
+        return Path(mlflow.artifacts.download_artifacts(run_id=run_id, artifact_path=f"checkpoints/{checkpoint.FINAL}"))
+    except Exception as e:  # noqa: BLE001 - MLflow raises many kinds; the user needs one line
+        raise UserError(f"controller.checkpoint={run_id}: cannot fetch checkpoints/{checkpoint.FINAL} from MLflow ({type(e).__name__})") from None
+
+
+class PPOController:
+    def __init__(self, name: str = "ppo", checkpoint: Optional[str] = None, deterministic: bool = True, hparams: Any = None):
+        from nasra.cli import UserError
+
+        self.name = name
+        path = resolve_checkpoint(checkpoint)
+        print(f"nasra: PPO checkpoint {path}")
+        try:
+            state = _load(path)
+        except Exception as e:  # noqa: BLE001 - unreadable or foreign file: one line for the user
+            raise UserError(f"cannot read PPO checkpoint {path}: {type(e).__name__}: {str(e).splitlines()[0][:200]}") from None
+        self._build(state, deterministic)
+
+    @classmethod
+    def from_state(cls, state: dict[str, Any], deterministic: bool = True) -> PPOController:
+        self = cls.__new__(cls)
+        self.name = "ppo"
+        self._build(state, deterministic)
+        return self
+
+    def _build(self, state: dict[str, Any], deterministic: bool) -> None:
+        self.actor = make_actor(state["obs_dim"], state["act_dim"], state["hidden"], state["init_log_std"])
+        self.actor.load_state_dict(state["actor"])
+        self.actor.eval()
+        self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
+        self.obs_dim = state["obs_dim"]
+        self.deterministic = deterministic
+
+    def reset(self, task, obs: np.ndarray) -> None:
+        from nasra.cli import UserError
+
+        if obs.shape[0] != self.obs_dim:
+            raise UserError(f"PPO checkpoint expects {self.obs_dim}-D observations, the task gives {obs.shape[0]}")
+        self.task = task
+        if not self.deterministic:
+            torch.manual_seed(task.seed)
+
+    def act(self, obs: np.ndarray, info: dict) -> Command:
+        mode = ExplorationType.DETERMINISTIC if self.deterministic else ExplorationType.RANDOM
+        with torch.no_grad(), set_exploration_type(mode):
+            td = self.norm(TensorDict(observation=torch.as_tensor(obs, dtype=torch.float32)))
+            action = self.actor(td)["action"].reshape(-1).numpy()
+        return self.task.command_from_action(action)
+
+
+def _load(path: Path) -> dict[str, Any]:
+    return checkpoint.load(path)
