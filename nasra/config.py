@@ -177,6 +177,49 @@ class EvalConfig:
 
 
 @dataclass
+class ReportConfig:
+    """`nasra report`: which MLflow runs make Table 1, the unseen table and Figure 2, and where they go."""
+
+    out_dir: str = "reports"  # the files land here, all together, once every one is made
+    controllers: list[str] = field(default_factory=lambda: ["pid_rigid", "impedance_soft", "ppo"])  # Table 1 rows, in order
+    # explicit eval runs, object set -> controller -> MLflow run id; null: the latest FINISHED eval by start time
+    eval_runs: dict[str, dict[str, str | None]] = field(
+        default_factory=lambda: {objs: {"pid_rigid": None, "impedance_soft": None, "ppo": None} for objs in ("seen", "unseen")}
+    )
+    train_runs: list[str] = field(default_factory=list)  # explicit PPO training runs; empty: <policy_dir>/runs.txt, else latest per seed
+    policy_dir: str = "reports/policy"  # the shipped policy (policy.pt, policy.yaml, runs.txt)
+    min_trials: int = 1  # ignore eval runs with fewer trials when picking the latest
+    allow_missing: bool = False  # development only: make the tables from the runs present, marked incomplete
+    alpha_figure: bool = True  # roll out one episode per controller (trial 0 of its eval) for the alpha figure
+    log_mlflow: bool = True  # log the files as artifacts of a `report` run
+
+
+@dataclass
+class PPOConfig:
+    """Training hyperparameters of controller=ppo (`controller.hparams`; comments in conf/controller/ppo.yaml)."""
+
+    total_frames: int = 2_000_000
+    num_envs: int = 32
+    frames_per_batch: int = 4096
+    env_threads: int = 2
+    epochs: int = 5
+    minibatch_size: int = 512
+    lr: float = 3e-4
+    gamma: float = 0.99
+    lmbda: float = 0.95
+    clip_epsilon: float = 0.2
+    entropy_coeff: float = 1e-3
+    critic_coeff: float = 0.5
+    max_grad_norm: float = 0.5
+    hidden: list[int] = field(default_factory=lambda: [256, 256])
+    init_log_std: float = -0.5
+    checkpoint_every_frames: int = 100_000
+    eval_every_frames: int = 200_000
+    eval_trials: int = 20
+    eval_seed: int = 1_000_000
+
+
+@dataclass
 class SimRunConfig:
     episodes: int = 3
 
@@ -197,11 +240,12 @@ class NasraConfig:
     eval: EvalConfig = field(default_factory=EvalConfig)
     sim: SimRunConfig = field(default_factory=SimRunConfig)
     train: Any = None
-    report: Any = None
+    report: ReportConfig = field(default_factory=ReportConfig)
     bench: Any = None
     experiment: Any = None
     debug: Any = None
     seed: int = 0
+    resume: str | None = None  # train: a run dir to continue from its last checkpoint
     out: str | None = None  # output path of export-xml / gripper (default: the run dir)
     noise_enabled: bool = True  # master switches, for quick ablations
     perturbation_enabled: bool = True
@@ -230,6 +274,24 @@ def load(cfg: DictConfig | dict) -> NasraConfig:
     assert isinstance(obj, NasraConfig)
     validate(obj)
     return obj
+
+
+def ppo_hparams(c: NasraConfig) -> PPOConfig:
+    """controller.hparams, typed and checked."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    raw = (c.controller or {}).get("hparams", {})
+    try:
+        hp = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(PPOConfig), raw))
+    except OmegaConfBaseException as e:
+        raise ConfigError(f"controller.hparams: {_one_line(e)}") from None
+    assert isinstance(hp, PPOConfig)
+    for k in ("total_frames", "num_envs", "frames_per_batch", "epochs", "minibatch_size"):
+        _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
+    _check(hp.frames_per_batch % hp.num_envs == 0, "controller.hparams.frames_per_batch", "must be a multiple of num_envs")
+    _check(0 < hp.gamma <= 1 and 0 <= hp.lmbda <= 1, "controller.hparams.gamma", "gamma in (0, 1], lmbda in [0, 1]")
+    _check(hp.lr > 0, "controller.hparams.lr", "must be > 0")
+    return hp
 
 
 def _one_line(e: Exception) -> str:
@@ -275,6 +337,8 @@ def validate(c: NasraConfig) -> None:
     _check(c.eval.trials > 0, "eval.trials", f"must be > 0, got {c.eval.trials}")
     _check(c.eval.workers is None or c.eval.workers > 0, "eval.workers", "must be > 0")
     _check(c.eval.videos >= 0, "eval.videos", "must be >= 0")
+    _check(len(c.report.controllers) > 0, "report.controllers", "needs at least one controller")
+    _check(c.report.min_trials >= 1, "report.min_trials", "must be >= 1")
 
 
 def default_workers() -> int:

@@ -73,7 +73,7 @@ class AssemblyTask:
         self.layout = obs_layout(cfg)
         self.n_action = action_dim(cfg)
         self.alpha_range = (cfg.gripper.alpha_min, cfg.gripper.alpha_max)
-        self.cell: BuiltCell | None = None
+        self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
     def reset(self, seed: int) -> tuple[np.ndarray, dict]:
