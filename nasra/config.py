@@ -213,6 +213,7 @@ class PPOConfig:
     max_grad_norm: float = 0.5
     hidden: list[int] = field(default_factory=lambda: [256, 256])
     init_log_std: float = -0.5
+    joint_speed_scale: float = 0.5
     checkpoint_every_frames: int = 100_000
     eval_every_frames: int = 200_000
     eval_trials: int = 20

@@ -14,15 +14,17 @@ from torchrl.envs import EnvBase
 
 from nasra.config import NasraConfig
 from nasra.task.assembly import AssemblyTask
+from nasra.task.assembly import action_dim as cfg_action_dim
 
 INFO_KEYS = ("success", "collision_force", "alpha", "held")
 
 
 class BatchedAssemblyEnv(EnvBase):
-    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0):
+    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0):
         super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
         self.cfg = cfg
         self.num_envs = num_envs
+        self.scale = np.array([joint_speed_scale] * 6 + [1.0] * (cfg_action_dim(cfg) - 6))
         self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
         task = self.tasks[0]
         obs_dim, act_dim = task.layout.dim, task.n_action
@@ -91,7 +93,7 @@ class BatchedAssemblyEnv(EnvBase):
             self.info[i] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        actions = tensordict["action"].detach().numpy().astype(np.float64)
+        actions = tensordict["action"].detach().numpy().astype(np.float64) * self.scale
         self._map(lambda idx: self._step_some(idx, actions), self.chunks)
         return self._out(reward=True)
 

@@ -82,6 +82,7 @@ class PPOController:
         self.actor.eval()
         self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
         self.obs_dim = state["obs_dim"]
+        self.scale = np.array([state["joint_speed_scale"]] * 6 + [1.0] * (state["act_dim"] - 6))
         self.deterministic = deterministic
 
     def reset(self, task, obs: np.ndarray) -> None:
@@ -98,7 +99,7 @@ class PPOController:
         with torch.no_grad(), set_exploration_type(mode):
             td = self.norm(TensorDict(observation=torch.as_tensor(obs, dtype=torch.float32)))
             action = self.actor(td)["action"].reshape(-1).numpy()
-        return self.task.command_from_action(action)
+        return self.task.command_from_action(action * self.scale)
 
 
 def _load(path: Path) -> dict[str, Any]:

@@ -28,7 +28,7 @@ DONE_MARKER = "finished"
 
 
 def make_env(cfg: NasraConfig, hp: PPOConfig, seed: int) -> TransformedEnv:
-    base = BatchedAssemblyEnv(cfg, hp.num_envs, threads=hp.env_threads, seed=seed)
+    base = BatchedAssemblyEnv(cfg, hp.num_envs, threads=hp.env_threads, seed=seed, joint_speed_scale=hp.joint_speed_scale)
     return TransformedEnv(base, Compose(RewardSum(), StepCounter(), VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True)))
 
 
@@ -47,6 +47,7 @@ def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: PPOConfig) ->
         "act_dim": action_dim(cfg),
         "hidden": list(hp.hidden),
         "init_log_std": hp.init_log_std,
+        "joint_speed_scale": hp.joint_speed_scale,
         "coupling": cfg.gripper.coupling,
     }
 
