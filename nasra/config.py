@@ -15,6 +15,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 COUPLINGS = ("paper", "decoupled")
+TASKS = ("assemble", "reach")
 PERCEPTIONS = ("state",)
 
 
@@ -24,6 +25,9 @@ class ConfigError(ValueError):
 
 @dataclass
 class CellConfig:
+    task: str = "assemble"  # assemble: pick and seat the part; reach: bring the tool to the grasp point (easy variant)
+    reach_tol: float = 0.03  # reach: success when the tool is this close to the reach target, m
+    reach_height: float = 0.1  # reach: the target is this far above the grasp point (open fingers clear the part), m
     timestep: float = 0.002  # physics step, s
     control_hz: float = 25.0  # policy rate (the paper's 25 Hz); substeps = 1 / (control_hz * timestep)
     horizon_s: float = 10.0  # episode time limit (truncation), s
@@ -214,6 +218,7 @@ class PPOConfig:
     hidden: list[int] = field(default_factory=lambda: [256, 256])
     init_log_std: float = -0.5
     joint_speed_scale: float = 0.5
+    reward_scale: float = 0.1
     checkpoint_every_frames: int = 100_000
     eval_every_frames: int = 200_000
     eval_trials: int = 20
@@ -308,6 +313,7 @@ def _check(cond: bool, key: str, why: str) -> None:
 def validate(c: NasraConfig) -> None:
     from nasra.sim.parts import KINDS
 
+    _check(c.cell.task in TASKS, "cell.task", f"unknown task '{c.cell.task}' (choose from {', '.join(TASKS)})")
     _check(c.cell.timestep > 0, "cell.timestep", f"must be > 0, got {c.cell.timestep}")
     _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
     _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")

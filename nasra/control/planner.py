@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nasra.control.ik import tool_down, tool_yaw
+from nasra.sim import gripper
 
 
 @dataclass
@@ -23,9 +24,9 @@ class PlannerParams:
     """Waypoint geometry, speeds, tolerances and timers of the planner (m, m/s, s)."""
 
     approach_height: float = 0.05  # TCP above the grasp point before descending
-    tip_drop: float = 0.037  # finger-tip contact height below the TCP as the fingers close (gripper geometry)
-    grasp_frac: float = 0.5  # finger tips close at this fraction of the part height
-    min_grasp_z: float = 0.05  # lowest TCP height over the table: open finger tips clear the table
+    tip_drop: float = gripper.TIP_DROP  # finger-tip contact height below the TCP as the fingers close
+    grasp_frac: float = gripper.GRASP_FRAC  # finger tips close at this fraction of the part height
+    min_grasp_z: float = gripper.MIN_TCP_Z  # lowest TCP height over the table: open finger tips clear it
     transport_clearance: float = 0.045  # part base above the seat while transporting (pin: 35 mm)
     insert_depth: float = 0.0  # command the part base this far below the seat height
     retreat_height: float = 0.1  # TCP rise after release
@@ -56,6 +57,7 @@ class PickPlacePlanner:
         (nasra.control.ik.contact_closure), so the grip closure is touch_closure + squeeze."""
         self.p, self.dt, self.s = params, dt, slices
         self.grasp_dz = self.grasp_offset(params, part_height)
+        self.part_height = part_height
         self.grip = min(1.0, touch_closure + params.squeeze)
 
     @staticmethod
@@ -101,7 +103,7 @@ class PickPlacePlanner:
         self.phase, self.t_phase, self.t_reached = phase, 0.0, 0.0
 
     def _grasp_point(self) -> np.ndarray:
-        z = max(self.part[2] + self.grasp_dz, self.p.min_grasp_z)
+        z = gripper.grasp_tcp_z(self.part[2], self.part_height, self.p.tip_drop, self.p.grasp_frac, self.p.min_grasp_z)
         return np.array([self.part[0], self.part[1], z])
 
     def _ramp(self, start: float, end: float, duration: float) -> float:

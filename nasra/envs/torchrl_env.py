@@ -64,7 +64,7 @@ class BatchedAssemblyEnv(EnvBase):
             list(self.pool.map(fn, idx_sets))
 
     def _reset_some(self, idx: np.ndarray, seeds: np.ndarray) -> None:
-        for i, s in zip(idx, seeds):
+        for i, s in zip(idx, seeds, strict=True):
             obs, _ = self.tasks[i].reset(int(s))
             self.obs[i] = obs
             self.info[i] = 0.0

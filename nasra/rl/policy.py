@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 import torch
@@ -19,7 +19,7 @@ SHIPPED = Path(__file__).resolve().parents[2] / "reports" / "policy" / "policy.p
 TRAIN_RUNS = Path("runs") / "train"
 
 
-def resolve_checkpoint(spec: Optional[str]) -> Path:
+def resolve_checkpoint(spec: str | None) -> Path:
     """A checkpoint file, a training run dir, an MLflow run id; default: the latest finished local
     training run, else the shipped policy."""
     from nasra.cli import UserError
@@ -57,7 +57,7 @@ def _from_mlflow(run_id: str) -> Path:
 
 
 class PPOController:
-    def __init__(self, name: str = "ppo", checkpoint: Optional[str] = None, deterministic: bool = True, hparams: Any = None):
+    def __init__(self, name: str = "ppo", checkpoint: str | None = None, deterministic: bool = True, hparams: Any = None):
         from nasra.cli import UserError
 
         self.name = name
@@ -82,7 +82,7 @@ class PPOController:
         self.actor.eval()
         self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
         self.obs_dim = state["obs_dim"]
-        self.scale = np.array([state["joint_speed_scale"]] * 6 + [1.0] * (state["act_dim"] - 6))
+        self.scale = np.array([state.get("joint_speed_scale", 1.0)] * 6 + [1.0] * (state["act_dim"] - 6))
         self.deterministic = deterministic
 
     def reset(self, task, obs: np.ndarray) -> None:

@@ -11,9 +11,8 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 from torchrl.collectors import Collector
-from torchrl.envs import Compose, RewardSum, StepCounter, TransformedEnv
+from torchrl.envs import Compose, RewardScaling, RewardSum, StepCounter, TransformedEnv
 from torchrl.envs.transforms import VecNormV2
-from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 from tqdm import tqdm
@@ -29,7 +28,14 @@ DONE_MARKER = "finished"
 
 def make_env(cfg: NasraConfig, hp: PPOConfig, seed: int) -> TransformedEnv:
     base = BatchedAssemblyEnv(cfg, hp.num_envs, threads=hp.env_threads, seed=seed, joint_speed_scale=hp.joint_speed_scale)
-    return TransformedEnv(base, Compose(RewardSum(), StepCounter(), VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True)))
+    # RewardSum first: the logged episode reward is Eq. 1's, before the learner's constant scaling
+    transforms = Compose(
+        RewardSum(),
+        StepCounter(),
+        RewardScaling(loc=0.0, scale=hp.reward_scale),
+        VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True),
+    )
+    return TransformedEnv(base, transforms)
 
 
 def vecnorm_of(env: TransformedEnv) -> VecNormV2:

@@ -19,6 +19,17 @@ from nasra.config import GripperConfig
 PALM_HALF_HEIGHT = 0.015
 
 
+# Where this gripper holds a part (one definition for the planner and the task's grasp pose):
+TIP_DROP = 0.037  # finger-tip contact height below the TCP as the fingers close, m
+GRASP_FRAC = 0.5  # the tips close at this fraction of the part height
+MIN_TCP_Z = 0.05  # lowest TCP height over the table at which the open finger tips clear it, m
+
+
+def grasp_tcp_z(base_z: float, part_height: float, tip_drop: float = TIP_DROP, frac: float = GRASP_FRAC, min_z: float = MIN_TCP_Z) -> float:
+    """TCP height of the grasp pose for a part whose base is at base_z."""
+    return max(base_z + tip_drop + frac * part_height, min_z)
+
+
 def build_gripper(flange: mujoco.MjsBody, p: GripperConfig) -> None:
     """Palm, fingers, pads, touch sites and the TCP site under the flange (flange z points out)."""
     palm = flange.add_body(name=names.PALM, gravcomp=1.0)

@@ -16,7 +16,7 @@ from nasra import names
 from nasra.config import NasraConfig
 from nasra.control.hybrid import ArmServo, Command
 from nasra.sim.cell import BuiltCell, build_cell
-from nasra.sim.gripper import GripperDrive
+from nasra.sim.gripper import GripperDrive, grasp_tcp_z
 from nasra.task import rewards
 from nasra.task.metrics import ContactMeter, tilt_deg
 from nasra.task.uncertainty import PushSchedule, randomize_part, trial_streams
@@ -73,6 +73,7 @@ class AssemblyTask:
         self.layout = obs_layout(cfg)
         self.n_action = action_dim(cfg)
         self.alpha_range = (cfg.gripper.alpha_min, cfg.gripper.alpha_max)
+        self.reach_only = cfg.cell.task == "reach"
         self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
@@ -168,8 +169,9 @@ class AssemblyTask:
         truncated = not terminated and self.step_count >= self.max_steps
 
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
+        seat_distance = 0.0 if self.reach_only else self._seat_distance()
         terms = {
-            "task": rewards.task_term(self._grasp_distance(), self._seat_distance(), self.held),
+            "task": rewards.task_term(self._grasp_distance(), seat_distance, self.held),
             "collision": rewards.collision_term(step_collision),
             "smoothness": rewards.smoothness_term(action, self.prev_action),
             "success": rewards.success_term(success),
@@ -202,6 +204,11 @@ class AssemblyTask:
         return bool(lateral <= tol and depth_ok and tilt_ok)
 
     def _update_success(self, t: float) -> bool:
+        if self.reach_only:
+            if self._grasp_distance() < self.cfg.cell.reach_tol:
+                self.success_time = t
+                return True
+            return False
         if self.seated() and not self.held:
             if self.seated_since is None:
                 self.seated_since = t
@@ -214,9 +221,14 @@ class AssemblyTask:
 
     # ----------------------------------------------------------- observation
     def grasp_point(self) -> np.ndarray:
+        """The TCP position of the grasp pose: above the part's base, at the height where this gripper
+        closes on it (nasra.sim.gripper.grasp_tcp_z), so the staged target is reachable."""
         d = self.data
-        z_axis = d.xmat[self.ids.part_body].reshape(3, 3)[:, 2]
-        return d.xpos[self.ids.part_body] + self.cell.geometry.grasp_height * z_axis
+        base = d.xpos[self.ids.part_body]
+        point = np.array([base[0], base[1], grasp_tcp_z(base[2], self.cell.geometry.height)])
+        if self.reach_only:
+            point = point + np.array([0.0, 0.0, self.cfg.cell.reach_height])
+        return point
 
     def _grasp_distance(self) -> float:
         return float(np.linalg.norm(self.data.site_xpos[self.ids.tcp] - self.grasp_point()))

@@ -1,4 +1,7 @@
 # The work cell (schema and meaning of every key: nasra.config.CellConfig).
+task: assemble       # assemble (pick and seat) | reach (easy variant: tool to the grasp point, for learning tests)
+reach_tol: 0.03      # reach: success distance, m
+reach_height: 0.1    # reach: target above the grasp point, m
 timestep: 0.002        # physics step, s
 control_hz: 25.0       # policy rate, the paper's 25 Hz -> 20 physics steps per action
 horizon_s: 10.0        # episode time limit, s (truncation, not termination)

@@ -8,7 +8,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   num_envs: 32                 # MuJoCo datas stepped by the one batched TorchRL env
   frames_per_batch: 4096       # frames collected per PPO iteration (num_envs x 128 steps)
   env_threads: 2               # threads stepping chunks of envs (mj_step releases the GIL)
-  epochs: 8                    # passes over each batch
+  epochs: 5                    # passes over each batch
   minibatch_size: 512          # frames per gradient step
   lr: 3.0e-4                   # Adam learning rate
   gamma: 0.99                  # discount (horizon 250 steps)
@@ -19,6 +19,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   max_grad_norm: 0.5           # gradient clipping
   hidden: [256, 256]           # MLP widths of actor and critic
   init_log_std: -1.0           # initial log std of the action distribution (before tanh)
+  reward_scale: 0.1            # the learner sees Eq. 1's reward times this (returns of order 10, not 100)
   joint_speed_scale: 0.5       # policy action 1.0 = this fraction of the pi rad/s joint speed limit
   checkpoint_every_frames: 100000  # atomic checkpoint period
   eval_every_frames: 200000    # deterministic evaluation period

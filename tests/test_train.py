@@ -1,0 +1,76 @@
+"""PPO training: smoke run -> checkpoint -> eval, resume, action bounds, and learning an easy variant."""
+
+from pathlib import Path
+
+import mlflow
+import pandas as pd
+import pytest
+import torch
+
+from nasra.cli import main
+from nasra.rl import checkpoint
+from nasra.rl.models import make_actor
+
+SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
+
+
+def train(tmp: Path, run: str, *overrides: str) -> Path:
+    run_dir = tmp / run
+    main(["train", "controller=ppo", f"hydra.run.dir={run_dir}", f"logger.tracking_uri=sqlite:///{tmp / 'mlflow.db'}", *SMOKE, *overrides])
+    return run_dir
+
+
+def test_smoke_run_checkpoint_loads_in_eval(tmp_path):
+    run_dir = train(tmp_path, "t")
+    final = run_dir / "checkpoints" / checkpoint.FINAL
+    state = torch.load(final, weights_only=True)  # plain tensors and values only
+    assert state["frames"] == 2048 and state["obs_dim"] == 60 and state["act_dim"] == 7
+    eval_dir = tmp_path / "e"
+    main(["eval", "controller=ppo", f"controller.checkpoint={run_dir}", "eval.trials=2", "eval.workers=1", "cell.horizon_s=1.0",
+          f"hydra.run.dir={eval_dir}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
+    df = pd.read_parquet(eval_dir / "trials.parquet")
+    assert list(df["controller"]) == ["ppo", "ppo"] and (df["steps"] == 25).all()
+
+
+def test_resume_continues_frames_and_optimizer(tmp_path):
+    run_dir = train(tmp_path, "r", "controller.hparams.total_frames=1024")
+    first = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
+    assert first["frames"] == 1024
+    main(["train", "controller=ppo", f"resume={run_dir}", f"hydra.run.dir={tmp_path / 'r2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
+          *SMOKE, "controller.hparams.total_frames=2048"])  # fmt: skip
+    second = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
+    assert second["frames"] == 2048
+    step = lambda s: max(float(v["step"]) for v in s["optim"]["state"].values())  # noqa: E731
+    assert step(second) == 2 * step(first)  # the same number of updates again, on the restored optimizer
+    assert second["mlflow_run_id"] == first["mlflow_run_id"]  # one MLflow run across the resume
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    hist = mlflow.tracking.MlflowClient().get_metric_history(first["mlflow_run_id"], "frames_per_s")
+    assert sorted(m.step for m in hist) == [512, 1024, 1536, 2048]
+
+
+def test_action_bounds_hold():
+    actor = make_actor(60, 7, [64, 64], init_log_std=1.0)  # wide distribution: bounds are tested hard
+    from tensordict import TensorDict
+
+    td = actor(TensorDict(observation=torch.randn(4096, 60) * 10.0, batch_size=[4096]))
+    a = td["action"]
+    assert (a[:, :6] >= -1).all() and (a[:, :6] <= 1).all()
+    assert (a[:, 6] >= 0).all() and (a[:, 6] <= 1).all()
+    assert a[:, 6].std() > 0.1  # it does explore alpha
+
+
+@pytest.mark.slow
+def test_ppo_learns_the_reach_variant(tmp_path):
+    """A broken loss or a sign error leaves the episode reward flat or falling."""
+    run_dir = train(
+        tmp_path, "reach", "cell.task=reach", "cell.horizon_s=2.0", "noise=off", "perturbation=off", "randomization=off",
+        "controller.hparams.total_frames=24576", "controller.hparams.num_envs=16", "controller.hparams.frames_per_batch=2048",
+        "controller.hparams.epochs=8", "controller.hparams.eval_every_frames=1000000", "controller.hparams.eval_trials=4",
+    )  # fmt: skip
+    state = checkpoint.load(run_dir / "checkpoints" / checkpoint.FINAL)
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    hist = mlflow.tracking.MlflowClient().get_metric_history(state["mlflow_run_id"], "train/episode_reward")
+    rewards = [m.value for m in sorted(hist, key=lambda m: m.step)]
+    first, last = sum(rewards[:2]) / 2, sum(rewards[-2:]) / 2
+    # measured: about -18 at the start and -6 to -8 after 24-30 k frames (distance to the target shrinks)
+    assert last > first + 4.0, rewards
