@@ -85,7 +85,107 @@ def env_vs_raw(cfg: NasraConfig, steps: int = 250, seed: int = 0, repeats: int =
     }
 
 
+def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int) -> float:
+    """Frames/s of the batched TorchRL env under random actions."""
+    import torch
+
+    from nasra.envs.torchrl_env import BatchedAssemblyEnv
+
+    env = BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=0)
+    td = env.reset()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        td["action"] = env.action_spec.rand()
+        td = env.step_and_maybe_reset(td)[1]
+    rate = steps * num_envs / (time.perf_counter() - t0)
+    env.close()
+    torch.set_num_threads(1)
+    return rate
+
+
+def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path) -> float:
+    """End-to-end PPO training frames/s (collection + updates), from the run's own per-iteration figure."""
+    import mlflow
+
+    from nasra.cli import main as cli
+
+    cli(["train", "controller=ppo", f"controller.hparams.total_frames={frames}", f"controller.hparams.num_envs={num_envs}",
+         f"controller.hparams.frames_per_batch={num_envs * 128}", "controller.hparams.eval_every_frames=1000000000",
+         f"hydra.run.dir={tmp / 'train'}", f"logger.tracking_uri=sqlite:///{tmp / 'bench.db'}"])  # fmt: skip
+    mlflow.set_tracking_uri(f"sqlite:///{tmp / 'bench.db'}")
+    run = mlflow.search_runs(experiment_names=["nasra"]).iloc[0]
+    hist = mlflow.tracking.MlflowClient().get_metric_history(run["run_id"], "frames_per_s")
+    return float(np.mean([m.value for m in hist]))
+
+
+def sb3_rate(cfg: NasraConfig, num_envs: int, frames: int, vec: str) -> float:
+    """Stable-Baselines3 PPO (MlpPolicy) on the same task through the Gymnasium API, same env count,
+    the same batch (num_envs x 128), epochs and minibatch as ours; wall time of learn()."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from nasra.envs.gym_env import AssemblyEnv
+
+    cls = DummyVecEnv if vec == "dummy" else SubprocVecEnv
+    kwargs = {} if vec == "dummy" else {"start_method": "forkserver"}
+    env = make_vec_env(AssemblyEnv, n_envs=num_envs, seed=0, env_kwargs={"cfg": cfg}, vec_env_cls=cls, vec_env_kwargs=kwargs)
+    model = PPO("MlpPolicy", env, n_steps=128, batch_size=512, n_epochs=5, device="cpu", verbose=0, seed=0)
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=frames)
+    rate = model.num_timesteps / (time.perf_counter() - t0)
+    env.close()
+    return rate
+
+
+def policy_latency_ms(cfg: NasraConfig, calls: int = 500) -> float:
+    """Median wall time of one PPO action (normalize + actor, deterministic), state perception."""
+    import torch
+
+    from nasra.rl.models import make_actor
+    from nasra.rl.policy import PPOController
+    from nasra.task.assembly import action_dim, obs_layout
+
+    obs_dim, act_dim = obs_layout(cfg).dim, action_dim(cfg)
+    actor = make_actor(obs_dim, act_dim, [256, 256], -1.0)
+    state = {"actor": actor.state_dict(), "obs_loc": torch.zeros(obs_dim), "obs_scale": torch.ones(obs_dim), "obs_dim": obs_dim,
+             "act_dim": act_dim, "hidden": [256, 256], "init_log_std": -1.0, "joint_speed_scale": 0.5}  # fmt: skip
+    ctrl = PPOController.from_state(state)
+    task = AssemblyTask(cfg)
+    obs, _ = task.reset(0)
+    ctrl.reset(task, obs)
+    times = []
+    for _ in range(calls):
+        t0 = time.perf_counter()
+        ctrl.act(obs, {})
+        times.append(time.perf_counter() - t0)
+    return 1e3 * float(np.median(times))
+
+
 def main(cfg: NasraConfig, run_dir: Path) -> int:
+    b = cfg.bench
+    if "physics" in b.sections:
+        physics_table(cfg)
+    if "env" in b.sections:
+        for threads in (1, 2):
+            rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps)
+            print(f"batched TorchRL env, {b.num_envs} envs, {threads} thread(s), random actions: {rate:.0f} frames/s")
+    ours = None
+    if "train" in b.sections:
+        ours = train_rate(cfg, b.num_envs, b.frames, run_dir)
+        print(f"nasra PPO training (TorchRL), {b.num_envs} envs: {ours:.0f} frames/s")
+    if "sb3" in b.sections:
+        for vec in ("dummy", "subproc"):
+            rate = sb3_rate(cfg, b.num_envs, b.frames, vec)
+            ratio = f"  (nasra / SB3 = {ours / rate:.2f}x)" if ours else ""
+            print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs: {rate:.0f} frames/s{ratio}")
+    if "latency" in b.sections:
+        ms = policy_latency_ms(cfg)
+        print(f"PPO action latency (state perception): {ms:.2f} ms median = {1e3 / ms:.0f} Hz (paper: 25 Hz)")
+    return 0
+
+
+def physics_table(cfg: NasraConfig) -> None:
     print(f"nasra bench: env vs raw physics, {cfg.cell.substeps} substeps of {cfg.cell.timestep * 1e3:.1f} ms per control step")
     print(f"{'seed':>4} {'part':<14} {'raw mj_step/s':>14} {'ceiling steps/s':>16} {'env steps/s':>12} {'overhead':>9}")
     rows = []
@@ -96,4 +196,3 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     total_raw = sum(1.0 / r["physics_ceiling_env_steps_per_s"] for r in rows)
     total_env = sum(1.0 / r["env_steps_per_s"] for r in rows)
     print(f"overall env overhead over raw physics: {100 * (total_env / total_raw - 1):.1f}%")
-    return 0

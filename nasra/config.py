@@ -226,6 +226,14 @@ class PPOConfig:
 
 
 @dataclass
+class BenchConfig:
+    sections: list[str] = field(default_factory=lambda: ["physics", "env", "train", "sb3", "latency"])
+    num_envs: int = 32  # batched env and SB3 vec env size (the same on both sides)
+    frames: int = 16384  # frames per training measurement (ours and SB3's)
+    env_steps: int = 100  # batched steps per env-rate measurement
+
+
+@dataclass
 class SimRunConfig:
     episodes: int = 3
 
@@ -247,7 +255,7 @@ class NasraConfig:
     sim: SimRunConfig = field(default_factory=SimRunConfig)
     train: Any = None
     report: ReportConfig = field(default_factory=ReportConfig)
-    bench: Any = None
+    bench: BenchConfig = field(default_factory=BenchConfig)
     experiment: Any = None
     debug: Any = None
     seed: int = 0
