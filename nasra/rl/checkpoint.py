@@ -22,3 +22,13 @@ def save(state: dict[str, Any], path: Path) -> None:
 
 def load(path: Path) -> dict[str, Any]:
     return torch.load(path, map_location="cpu", weights_only=True)
+
+
+POLICY_KEYS = ("actor", "obs_loc", "obs_scale", "obs_dim", "act_dim", "hidden", "init_log_std", "joint_speed_scale", "coupling", "frames", "seed")
+
+
+def export_policy(src: Path, dst: Path) -> Path:
+    """The part of a training checkpoint that acting needs (no critic, optimizer or RNG): what ships."""
+    state = load(src)
+    save({k: state[k] for k in POLICY_KEYS if k in state}, dst)
+    return dst

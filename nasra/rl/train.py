@@ -175,6 +175,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
         collector.shutdown()
     final = save_checkpoint(checkpoint.FINAL)
     save_checkpoint(checkpoint.LAST)
+    checkpoint.export_policy(final, run_dir / "policy.pt")
     mlflow.log_artifact(str(final), artifact_path="checkpoints")
     (run_dir / DONE_MARKER).write_text(f"{frames}\n")
     mlflow.end_run()

@@ -125,23 +125,9 @@ def _measure(bench: _Bench, alpha: float, closure: float, forces: tuple[float, f
     }
 
 
-def tip_stiffness(
-    cfg: NasraConfig,
-    alphas=DEFAULT_ALPHAS,
-    *,
-    closure: float = 0.5,
-    forces: tuple[float, float] = (0.01, 0.03),
-    finger: int = 0,
-    max_settle_s: float = 4.0,
-    vel_tol: float = 1e-7,
-) -> list[tuple[float, float]]:
+def tip_stiffness(cfg: NasraConfig, alphas=DEFAULT_ALPHAS, **kwargs) -> list[tuple[float, float]]:
     """Measured fingertip stiffness (N/m) of one finger at each alpha: a list of (alpha, k_tip)."""
-    return [
-        (r["alpha"], r["k_tip"])
-        for r in tip_stiffness_rows(
-            cfg, alphas, closure=closure, forces=forces, finger=finger, max_settle_s=max_settle_s, vel_tol=vel_tol
-        )
-    ]
+    return [(r["alpha"], r["k_tip"]) for r in tip_stiffness_rows(cfg, alphas, **kwargs)]
 
 
 def tip_stiffness_rows(
