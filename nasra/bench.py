@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -36,7 +37,7 @@ def _timed_env(task: AssemblyTask, actions: np.ndarray, seed: int) -> tuple[floa
     return time.perf_counter() - t0, n
 
 
-def _record(task: AssemblyTask, actions: np.ndarray, seed: int) -> tuple[mujoco.MjData, list[tuple[np.ndarray, ...]]]:
+def _record(task: AssemblyTask, actions: np.ndarray, seed: int) -> tuple[mujoco.MjData, list]:
     task.reset(seed)
     start = mujoco.MjData(task.model)
     mujoco.mj_copyData(start, task.model, task.data)
@@ -64,7 +65,7 @@ def _timed_raw(task: AssemblyTask, start: mujoco.MjData, log: list) -> float:
     return time.perf_counter() - t0
 
 
-def env_vs_raw(cfg: NasraConfig, steps: int = 250, seed: int = 0, repeats: int = 3) -> dict[str, float]:
+def env_vs_raw(cfg: NasraConfig, steps: int = 250, seed: int = 0, repeats: int = 3) -> dict[str, Any]:
     """Env control steps/s vs bare mj_step on the same trajectory."""
     task = AssemblyTask(cfg)
     actions = _actions(task, steps, seed)

@@ -31,7 +31,7 @@ def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[As
         "part": info["part"],
         "kind": task.cell.part.kind,
         "success": success,
-        "cycle_time_s": float(task.success_time) if success else float("nan"),
+        "cycle_time_s": float(task.success_time) if task.success_time is not None else float("nan"),
         "peak_impact_force_n": float(task.peak_collision),
         "assembly_force_n": float(task.peak_assembly),
         "safety_index": safety_index(task.peak_collision, task.cfg.cell.f_limit_n),

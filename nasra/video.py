@@ -30,10 +30,12 @@ class EpisodeRecorder:
                 self.renderer.close()
             self.renderer = mujoco.Renderer(task.model, PANEL_H, PANEL_W)
             self.model = task.model
+        renderer = self.renderer
+        assert renderer is not None
         views = []
         for cam in (names.OVERHEAD_CAMERA, names.SIDE_CAMERA):
-            self.renderer.update_scene(task.data, camera=cam)
-            views.append(self.renderer.render())
+            renderer.update_scene(task.data, camera=cam)
+            views.append(renderer.render())
         frame = np.concatenate(views, axis=1)
         self.writer.append_data(_annotate(frame, info))
 

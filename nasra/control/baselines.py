@@ -57,6 +57,8 @@ class RandomPolicy:
 class _PlannedBaseline:
     """Shared reset: the robot's kinematics and the planner on the perceived poses."""
 
+    params: PlannerParams
+
     def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
         self.s = task.layout.slices()
         self.kin = ArmKinematics(task.model)

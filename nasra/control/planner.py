@@ -121,7 +121,7 @@ class PickPlacePlanner:
         ph = self.phase
 
         def arrived(done: bool, waypoint: np.ndarray) -> bool:
-            return timed_out or (done and np.linalg.norm(tcp - waypoint) < p.pos_tol)
+            return bool(timed_out or (done and np.linalg.norm(tcp - waypoint) < p.pos_tol))
 
         if ph == "approach":
             wp = self._grasp_point() + [0.0, 0.0, p.approach_height]

@@ -60,7 +60,7 @@ def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: PPOConfig) ->
 
 def _rng_state() -> dict[str, Any]:
     name, key, pos, has_gauss, cached = np.random.get_state(legacy=True)  # type: ignore[misc]
-    return {"torch": torch.get_rng_state(), "numpy": [name, torch.from_numpy(key.astype(np.int64)), pos, has_gauss, cached]}
+    return {"torch": torch.get_rng_state(), "numpy": [name, torch.from_numpy(np.asarray(key, dtype=np.int64)), pos, has_gauss, cached]}
 
 
 def _set_rng_state(state: dict[str, Any]) -> None:

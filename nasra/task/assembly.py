@@ -304,7 +304,7 @@ class _Ids:
         self.part_body = m.body(names.PART).id
         self.part_qpos = int(m.jnt_qposadr[m.joint(names.PART_JOINT).id])
         self.tcp = m.site(names.TCP_SITE).id
-        touch = []
+        touch: list[int] = []
         for s in range(m.nsensor):
             if m.sensor(s).name.startswith("finger") and "_touch" in m.sensor(s).name:
                 touch.extend(range(m.sensor_adr[s], m.sensor_adr[s] + m.sensor_dim[s]))

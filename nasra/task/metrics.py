@@ -69,7 +69,7 @@ class ContactMeter:
         self.finger_weights = w[2:]
         self.a = 1.0 - math.exp(-model.opt.timestep / filter_s) if filter_s > 0 else 1.0
         self.collision = self.assembly = 0.0
-        self.view: np.ndarray | None = None
+        self.view = np.zeros(0)  # bound to an MjData by attach()
         self.buf = np.zeros(hi - lo)
         self.raw = np.zeros(2)
 

@@ -22,10 +22,10 @@ def randomize_part(cfg: NasraConfig, part: PartConfig, rng: np.random.Generator)
     r = cfg.randomization
     if not cfg.randomization_enabled:
         return part
-    s = rng.uniform(*r.size_scale)
+    s = rng.uniform(r.size_scale[0], r.size_scale[1])
     dims = {k: (v * s if isinstance(v, float) else v) for k, v in part.dims.items()}
-    mass = None if part.mass is None else part.mass * rng.uniform(*r.mass_scale) * s**3
-    return replace(part, dims=dims, mass=mass, friction=part.friction * rng.uniform(*r.friction_scale))
+    mass = None if part.mass is None else part.mass * rng.uniform(r.mass_scale[0], r.mass_scale[1]) * s**3
+    return replace(part, dims=dims, mass=mass, friction=part.friction * rng.uniform(r.friction_scale[0], r.friction_scale[1]))
 
 
 class PushSchedule:
@@ -40,7 +40,7 @@ class PushSchedule:
             direction = rng.normal(size=3)
             direction /= np.linalg.norm(direction)
             link = link_ids[cfg.links[rng.integers(len(cfg.links))]]
-            self.events.append((t, t + cfg.duration_s, link, direction * rng.uniform(*cfg.force_n)))
+            self.events.append((t, t + cfg.duration_s, link, direction * rng.uniform(cfg.force_n[0], cfg.force_n[1])))
             t += rng.exponential(1.0 / cfg.rate_hz)
 
     def apply(self, xfrc_applied: np.ndarray, t: float) -> None:
