@@ -1,0 +1,45 @@
+"""The collision-force metric: an impact is seen, and its filtered peak does not depend on the timestep."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from nasra.cli import compose_config
+from nasra.control.hybrid import Command
+from nasra.task.assembly import AssemblyTask
+
+
+def drive_into_table(timestep: float, speed: float = 0.3) -> AssemblyTask:
+    """Tool driven straight down at `speed` (velocity servo, torque-saturated) until it hits the table."""
+    cfg = compose_config("sim", ["noise=off", "perturbation=off", "randomization=off", f"cell.timestep={timestep}"])
+    task = AssemblyTask(cfg)
+    task.reset(0)
+    m, d = task.model, task.data
+    jac = np.zeros((6, m.nv))
+    for _ in range(60):
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], task.ids.tcp)
+        j = jac[:, :6]
+        qd = j.T @ np.linalg.solve(j @ j.T + 1e-4 * np.eye(6), np.array([0, 0, -speed, 0, 0, 0]))
+        task.step(Command(0.0, 0.0, qd=qd))
+    return task
+
+
+def test_impact_peak_survives_halving_the_timestep():
+    coarse = drive_into_table(0.002).peak_collision
+    fine = drive_into_table(0.001).peak_collision
+    assert coarse > 100.0  # a hard impact of the arm on the table is measured (hundreds of N)
+    # measured: 931 N at 2 ms, 906 N at 1 ms
+    assert fine == pytest.approx(coarse, rel=0.15)
+
+
+def test_grasp_contacts_are_not_collisions():
+    """PID-Rigid seats a part holding it with two or more fingers: pad-part contacts do not count in F_col."""
+    from nasra.control import make_controller
+    from nasra.rollout import run_episode
+
+    cfg = compose_config("eval", ["controller=pid_rigid", "noise=off", "perturbation=off"])
+    task = AssemblyTask(cfg)
+    grip = []
+    rec = run_episode(task, make_controller(cfg), seed=1, on_step=lambda t, info: grip.append(t.meter.fingers_on_part()))
+    assert rec["success"] and max(grip) >= 2  # the part was held by two or more fingers
+    assert rec["peak_impact_force_n"] < 5.0
