@@ -99,7 +99,7 @@ def main(argv: list[str] | None = None) -> None:
         fail(command, f"unknown command '{command}' (choose from {', '.join(COMMANDS)})")
     config_name, target, _ = COMMANDS[command]
     if not any(a.startswith("hydra.job.name=") for a in rest):
-        rest = [f"hydra.job.name={command}", *rest]  # run dirs: runs/<command>/<time>
+        rest = [*rest, f"hydra.job.name={command}"]  # run dirs: runs/<command>/<time>
     multirun = any(a in ("-m", "--multirun") for a in rest)
     passthrough = any(a.startswith("-") and a not in ("-m", "--multirun") for a in rest)
     if not multirun and not passthrough:

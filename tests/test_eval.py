@@ -117,3 +117,16 @@ def test_scripted_baselines_seat_parts_and_differ_as_the_physics_says(tmp_path):
         assert (df["cycle_time_s"] < 10.0).all() and (df["peak_impact_force_n"] < 140.0).all()
     # compliant Cartesian impedance at moderate speed is slower than the rigid PID (paper: 6.8 vs 4.2 s)
     assert imp["cycle_time_s"].mean() > pid["cycle_time_s"].mean()
+
+
+def test_multirun_over_controllers(tmp_path):
+    """The documented Table 1 input command form: one Hydra multirun, one MLflow eval run per controller."""
+    import mlflow
+
+    db = tmp_path / "sweep.db"
+    main(["eval", "-m", "controller=hold,random", "eval.trials=2", "eval.workers=1", *SHORT, f"hydra.sweep.dir={tmp_path / 'sweep'}",
+          f"logger.tracking_uri=sqlite:///{db}"])  # fmt: skip
+    mlflow.set_tracking_uri(f"sqlite:///{db}")
+    runs = mlflow.search_runs(experiment_names=["nasra"])
+    assert sorted(runs["tags.nasra.controller"]) == ["hold", "random"]
+    assert len(list((tmp_path / "sweep").glob("*/trials.parquet"))) == 2
