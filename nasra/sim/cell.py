@@ -76,8 +76,7 @@ def build_spec(cell: CellConfig, robot: RobotConfig, grip: GripperConfig, part: 
     for seat in parts.SEATS:
         pos = seat_position(cell, seat)
         dims = dict(part.dims) if seat == kind.seat else dict(cell.seat_nominal[seat])
-        builder = kind.build_seat if seat == kind.seat else _seat_builder(seat)
-        builder(fx, pos, dims, cell.seat_clearance)
+        _seat_builder(seat)(fx, pos, dims, cell.seat_clearance)
         wb.add_site(name=names.seat_site(seat), pos=pos.tolist(), size=[0.004, 0, 0], rgba=[0, 1, 0, 0.4])
 
     # the part, resting on the table in the pick region (reset places it)
@@ -87,7 +86,6 @@ def build_spec(cell: CellConfig, robot: RobotConfig, grip: GripperConfig, part: 
     for g in body.geoms:
         g.friction = [part.friction, 0.005, 0.0001]
         g.condim = 4
-    body.explicitinertial = False
 
     add_force_sensors(spec)
 
