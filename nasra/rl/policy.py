@@ -13,6 +13,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from nasra.control.hybrid import Command
 from nasra.rl import checkpoint
+from nasra.rl.checkpoint import load as load_checkpoint  # `checkpoint` is also a constructor argument below
 from nasra.rl.models import make_actor
 
 SHIPPED = Path(__file__).resolve().parents[2] / "reports" / "policy" / "policy.pt"
@@ -64,7 +65,7 @@ class PPOController:
         path = resolve_checkpoint(checkpoint)
         print(f"nasra: PPO checkpoint {path}")
         try:
-            state = _load(path)
+            state = load_checkpoint(path)
         except Exception as e:  # noqa: BLE001 - unreadable or foreign file: one line for the user
             raise UserError(f"cannot read PPO checkpoint {path}: {type(e).__name__}: {str(e).splitlines()[0][:200]}") from None
         self._build(state, deterministic)
@@ -100,7 +101,3 @@ class PPOController:
             td = self.norm(TensorDict(observation=torch.as_tensor(obs, dtype=torch.float32)))
             action = self.actor(td)["action"].reshape(-1).numpy()
         return self.task.command_from_action(action * self.scale)
-
-
-def _load(path: Path) -> dict[str, Any]:
-    return checkpoint.load(path)
