@@ -4,6 +4,12 @@ import os
 
 # headless rendering by default (set MUJOCO_GL=glfw for a window, osmesa for software GL); read by mujoco at import
 os.environ.setdefault("MUJOCO_GL", "egl")
+GL_HELP = "MUJOCO_GL=egl needs the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri; MUJOCO_GL=osmesa needs libosmesa6"
+
+try:  # mujoco loads the MUJOCO_GL library when imported: say which packages are missing, not PyOpenGL's internals
+    import mujoco  # noqa: E402, F401
+except (ImportError, AttributeError, RuntimeError, OSError) as e:
+    raise ImportError(f"mujoco could not load MUJOCO_GL={os.environ['MUJOCO_GL']} ({type(e).__name__}: {e}); {GL_HELP}") from None
 
 import gymnasium as gym  # noqa: E402
 

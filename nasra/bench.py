@@ -183,6 +183,10 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if "latency" in b.sections:
         ms = policy_latency_ms(cfg)
         print(f"PPO action latency (state perception): {ms:.2f} ms median = {1e3 / ms:.0f} Hz (paper: 25 Hz)")
+    if "perception" in b.sections:
+        from nasra.perception.latency import print_latency
+
+        print_latency(cfg)
     return 0
 
 

@@ -28,10 +28,12 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "train": ("train", "nasra.rl.train:main", "train the NASRA policy (TorchRL PPO): nasra train controller=ppo"),
     "eval": ("eval", "nasra.evaluate:main", "paired N-trial evaluation of a controller: nasra eval controller=pid_rigid [+objects=unseen]"),
     "report": ("report", "nasra.report:main", "regenerate Table 1, the unseen table and Figure 2 from MLflow"),
+    "server": ("server", "nasra.server:main", "MLflow tracking server for sweeps (127.0.0.1:5000): logger.tracking_uri=http://127.0.0.1:5000"),
     "sim": ("sim", "nasra.rollout:simulate", "roll out a controller and print per-episode stats"),
     "export-xml": ("sim", "nasra.rollout:export_xml", "write the composed cell as MJCF (for MuJoCo's viewer): out=cell.xml"),
     "gripper": ("sim", "nasra.rollout:gripper", "characterize the gripper: tip stiffness vs alpha (table + PNG)"),
     "bench": ("sim", "nasra.bench:main", "speed figures: physics ceiling, env overhead"),
+    "demos": ("demos", "nasra.rl.demos:record", "record scripted demonstrations for the warm start (controller.hparams.init=bc)"),
 }
 
 
@@ -99,14 +101,21 @@ def main(argv: list[str] | None = None) -> None:
         fail(command, f"unknown command '{command}' (choose from {', '.join(COMMANDS)})")
     config_name, target, _ = COMMANDS[command]
     if not any(a.startswith("hydra.job.name=") for a in rest):
-        rest = [*rest, f"hydra.job.name={command}"]  # run dirs: runs/<command>/<time>
-    multirun = any(a in ("-m", "--multirun") for a in rest)
+        # run dirs: runs/<command>/<time>. Hydra's parser wants the overrides contiguous: before the first one
+        # (after flags such as -m), or first of all when there is none (`nasra sim --cfg job`)
+        at = next((i for i, a in enumerate(rest) if "=" in a and not a.startswith("-")), 0)
+        rest = [*rest[:at], f"hydra.job.name={command}", *rest[at:]]
     passthrough = any(a.startswith("-") and a not in ("-m", "--multirun") for a in rest)
-    if not multirun and not passthrough:
-        try:  # pre-flight: bad overrides or values fail here with one line, before Hydra makes a run dir
-            compose_config(config_name, rest)
+    if not passthrough:
+        from nasra.sweep import preflight
+
+        try:  # pre-flight: bad overrides or values (every value of a sweep), an unreachable tracking store or
+            # Ray cluster fail here with one line, before Hydra makes a run dir or launches a job
+            preflight(command, config_name, rest)
         except (HydraException, OmegaConfBaseException, ConfigError) as e:
             fail(command, one_line(e))
+        except UserError as e:
+            fail(command, str(e))
         GlobalHydra.instance().clear()
     run = _resolve(target)
 

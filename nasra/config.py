@@ -16,7 +16,10 @@ from omegaconf import DictConfig, OmegaConf
 
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
-PERCEPTIONS = ("state",)
+INITS = ("scratch", "bc")
+EXPERTS = ("reactive", "planner")
+COLLECTORS = ("local", "ray")
+PERCEPTIONS = ("state", "pointcloud", "resnet50")
 
 
 class ConfigError(ValueError):
@@ -142,6 +145,8 @@ class NoiseConfig:
     part_pos: float = 0.002  # perceived part position std, m
     part_yaw: float = 0.03  # perceived part yaw std, rad
     target_pos: float = 0.0005  # perceived seat position std, m
+    depth: float = 0.002  # perception=pointcloud: per-pixel depth std of the overhead camera, m
+    occlusion: float = 0.0  # perception=pointcloud: probability per frame that a random rectangle of the depth image is lost
 
 
 @dataclass
@@ -162,7 +167,11 @@ class RewardConfig:
 
 @dataclass
 class PerceptionConfig:
-    kind: str = "state"  # state: noisy true poses (more kinds come with the perception issue)
+    kind: str = "state"  # state: noisy true poses; pointcloud: part pose from the overhead depth camera (nasra/perception)
+    width: int = 320  # rendered image size, pixels (at most the model's 640x480 offscreen buffer)
+    height: int = 240
+    weights: str | None = None  # resnet50: a torchvision ResNet-50 state dict; None: the torch hub cache
+    pretrained: bool = True  # resnet50: false runs the frozen network from a seeded random init
 
 
 @dataclass
@@ -186,6 +195,7 @@ class ReportConfig:
 
     out_dir: str = "reports"  # the files land here, all together, once every one is made
     controllers: list[str] = field(default_factory=lambda: ["pid_rigid", "impedance_soft", "ppo"])  # Table 1 rows, in order
+    extras: list[str] = field(default_factory=lambda: ["bc_dagger", "ppo_bc", "sac"])  # extra, labelled rows: shown when an eval exists
     # explicit eval runs, object set -> controller -> MLflow run id; null: the latest FINISHED eval by start time
     eval_runs: dict[str, dict[str, str | None]] = field(
         default_factory=lambda: {objs: {"pid_rigid": None, "impedance_soft": None, "ppo": None} for objs in ("seen", "unseen")}
@@ -196,24 +206,42 @@ class ReportConfig:
     allow_missing: bool = False  # development only: make the tables from the runs present, marked incomplete
     alpha_figure: bool = True  # roll out one episode per controller (trial 0 of its eval) for the alpha figure
     log_mlflow: bool = True  # log the files as artifacts of a `report` run
+    sweep: str | None = None  # only runs of this multirun (tag nasra.sweep, printed at its end; `latest`: the newest); null: any run
 
 
 @dataclass
-class PPOConfig:
-    """Training hyperparameters of controller=ppo (`controller.hparams`; comments in conf/controller/ppo.yaml)."""
+class ServerConfig:
+    """`nasra server`: an MLflow tracking server for the runs of a sweep (logger.tracking_uri=http://host:port)."""
 
+    host: str = "127.0.0.1"  # loopback only; 0.0.0.0 exposes it (no authentication: a trusted network only)
+    port: int = 5000
+    backend_store_uri: str | None = None  # null: sqlite under runs/tracking/; or postgresql://user:pw@host/db (nasra[postgres])
+    artifacts_destination: str | None = None  # null: runs/tracking/mlartifacts; or s3://..., a shared directory
+    workers: int = 2  # server worker processes
+    allowed_hosts: str | None = None  # MLflow's --allowed-hosts (needed when clients use a name or public IP)
+
+
+@dataclass
+class CollectorConfig:
+    """controller.hparams.collector (conf/collector/): where `nasra train` collects its frames."""
+
+    kind: str = "local"  # local: TorchRL Collector on this process's batched env; ray: TorchRL RayCollector (nasra[dist])
+    num_collectors: int = 2  # ray: remote collectors, each stepping its own batched env of num_envs
+    cpus_per_collector: float = 1.0  # ray: CPUs each remote collector reserves on the cluster
+    address: str | None = None  # ray: host:port, ray://host:10001 or auto; null: RAY_ADDRESS, else this machine's cluster or a new local one
+
+
+@dataclass
+class TrainConfig:
+    """What every `nasra train` algorithm shares (`controller.hparams`; comments in conf/controller/*.yaml)."""
+
+    algorithm: str = "ppo"  # ppo or sac: which schema and learner
     total_frames: int = 2_000_000
     num_envs: int = 32
     frames_per_batch: int = 4096
     env_threads: int = 2
-    epochs: int = 5
-    minibatch_size: int = 512
     lr: float = 3e-4
     gamma: float = 0.99
-    lmbda: float = 0.95
-    clip_epsilon: float = 0.2
-    entropy_coeff: float = 1e-3
-    critic_coeff: float = 0.5
     max_grad_norm: float = 0.5
     hidden: list[int] = field(default_factory=lambda: [256, 256])
     init_log_std: float = -0.5
@@ -223,6 +251,54 @@ class PPOConfig:
     eval_every_frames: int = 200_000
     eval_trials: int = 20
     eval_seed: int = 1_000_000
+    init: str = "scratch"  # scratch (the paper), or bc: behaviour cloning on recorded demos first
+    demos: list[str] = field(default_factory=list)  # bc: `nasra demos` run dirs; empty: the latest under runs/demos
+    bc_epochs: int = 30  # bc: passes over the demonstrations
+    bc_lr: float = 1.0e-3  # bc: Adam learning rate
+    bc_batch: int = 512  # bc: minibatch size
+    critic_warmup_iters: int = 0  # iterations that train only the critic(s) (after bc: keep the cloned actor)
+    collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
+
+
+@dataclass
+class PPOConfig(TrainConfig):
+    """controller=ppo (conf/controller/ppo.yaml)."""
+
+    epochs: int = 5
+    minibatch_size: int = 512
+    lmbda: float = 0.95
+    clip_epsilon: float = 0.2
+    entropy_coeff: float = 1e-3
+    critic_coeff: float = 0.5
+
+
+@dataclass
+class SACConfig(TrainConfig):
+    """controller=sac (conf/controller/sac.yaml)."""
+
+    algorithm: str = "sac"
+    batch_size: int = 256  # transitions per gradient step
+    updates_per_frame: float = 0.125  # gradient steps per environment frame (the update-to-data ratio)
+    buffer_size: int = 1_000_000
+    init_random_frames: int = 10_000  # uniform random actions first; the observation statistics freeze after them
+    tau: float = 0.005  # target-network soft-update rate
+    alpha_init: float = 0.2  # initial entropy temperature (tuned automatically toward -|A|)
+
+
+@dataclass
+class DemosConfig:
+    """`nasra demos`: scripted demonstrations for the warm start (nasra/rl/demos.py); the expert is
+    `controller` (pid_rigid) re-expressed in the policy's 7-D action space."""
+
+    expert: str = "reactive"  # reactive: observation-only phases (nasra.rl.reactive); planner: PID-Rigid's planner
+    episodes: int = 500
+    seed: int = 2_000_000  # episode i uses seed + i: apart from the evals (0..) and training evals (1e6..)
+    joint_speed_scale: float = 0.5  # policy action 1.0 = this fraction of the speed limit; must match the policy's
+    squeeze: float = 1.0  # planner squeeze under c = alpha: full closure, so alpha = 1 while holding
+    learner: str | None = None  # DAgger: a policy checkpoint that acts in the expert's shadow
+    beta: float = 0.5  # DAgger: probability that the expert's action is executed at a step
+    keep_failed: bool = False  # keep unsuccessful episodes too (DAgger labels are useful either way)
+    workers: int | None = None  # None: one per core
 
 
 @dataclass
@@ -256,6 +332,8 @@ class NasraConfig:
     train: Any = None
     report: ReportConfig = field(default_factory=ReportConfig)
     bench: BenchConfig = field(default_factory=BenchConfig)
+    demos: DemosConfig = field(default_factory=DemosConfig)
+    server: ServerConfig = field(default_factory=ServerConfig)
     experiment: Any = None
     debug: Any = None
     seed: int = 0
@@ -290,22 +368,42 @@ def load(cfg: DictConfig | dict) -> NasraConfig:
     return obj
 
 
-def ppo_hparams(c: NasraConfig) -> PPOConfig:
-    """controller.hparams, typed and checked."""
+ALGORITHMS: dict[str, type[TrainConfig]] = {"ppo": PPOConfig, "sac": SACConfig}
+
+
+def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
+    """controller.hparams, typed (by its `algorithm`: ppo or sac) and checked."""
     from omegaconf.errors import OmegaConfBaseException
 
     raw = (c.controller or {}).get("hparams", {})
+    algo = raw.get("algorithm", "ppo")
+    _check(algo in ALGORITHMS, "controller.hparams.algorithm", f"unknown algorithm '{algo}' (choose from {', '.join(ALGORITHMS)})")
     try:
-        hp = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(PPOConfig), raw))
+        hp = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(ALGORITHMS[algo]), raw))
     except OmegaConfBaseException as e:
         raise ConfigError(f"controller.hparams: {_one_line(e)}") from None
-    assert isinstance(hp, PPOConfig)
-    for k in ("total_frames", "num_envs", "frames_per_batch", "epochs", "minibatch_size"):
+    assert isinstance(hp, PPOConfig | SACConfig)
+    _check(hp.init in INITS, "controller.hparams.init", f"unknown init '{hp.init}' (choose from {', '.join(INITS)})")
+    _check(hp.total_frames > 0 or hp.init == "bc", "controller.hparams.total_frames", "must be > 0 (0 only with init=bc: cloning alone)")
+    positive = ("num_envs", "frames_per_batch") + (("epochs", "minibatch_size") if isinstance(hp, PPOConfig) else ("batch_size", "buffer_size", "updates_per_frame"))
+    for k in positive:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
     _check(hp.frames_per_batch % hp.num_envs == 0, "controller.hparams.frames_per_batch", "must be a multiple of num_envs")
-    _check(0 < hp.gamma <= 1 and 0 <= hp.lmbda <= 1, "controller.hparams.gamma", "gamma in (0, 1], lmbda in [0, 1]")
+    _check(0 < hp.gamma <= 1, "controller.hparams.gamma", "must lie in (0, 1]")
+    if isinstance(hp, PPOConfig):
+        _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")
+    else:
+        _check(0 < hp.tau <= 1, "controller.hparams.tau", "must lie in (0, 1]")
     _check(hp.lr > 0, "controller.hparams.lr", "must be > 0")
+    col = hp.collector
+    _check(col.kind in COLLECTORS, "controller.hparams.collector.kind", f"unknown collector '{col.kind}' (choose from {', '.join(COLLECTORS)})")
+    if col.kind == "ray":
+        _check(col.num_collectors > 0 and col.cpus_per_collector > 0, "controller.hparams.collector.num_collectors", "collectors and their CPUs must be > 0")
+        _check(hp.frames_per_batch % (col.num_collectors * hp.num_envs) == 0, "controller.hparams.frames_per_batch",
+               f"must be a multiple of collector.num_collectors x num_envs = {col.num_collectors * hp.num_envs}")  # fmt: skip
     return hp
+
+
 
 
 def _one_line(e: Exception) -> str:
@@ -345,6 +443,11 @@ def validate(c: NasraConfig) -> None:
         _check(p.kind in KINDS, f"objects.parts[{i}].kind", f"unknown part kind '{p.kind}' (choose from {', '.join(KINDS)})")
         _check(p.mass is None or p.mass > 0, f"objects.parts[{i}].mass", "must be > 0")
     _check(c.perception.kind in PERCEPTIONS, "perception.kind", f"unknown perception '{c.perception.kind}' (available: {', '.join(PERCEPTIONS)})")
+    _check(0 < c.perception.width <= 640 and 0 < c.perception.height <= 480, "perception.width", "image size within 640x480")
+    weights = c.perception.weights
+    _check(not (weights and c.perception.pretrained) or os.path.isfile(os.path.expanduser(weights)), "perception.weights", f"no such file: {weights}")
+    _check(c.noise.depth >= 0, "noise.depth", "must be >= 0")
+    _check(0.0 <= c.noise.occlusion <= 1.0, "noise.occlusion", f"a probability in [0, 1], got {c.noise.occlusion}")
     for k in ("mass_scale", "friction_scale", "size_scale"):
         lo_hi = getattr(c.randomization, k)
         _check(len(lo_hi) == 2 and 0 < lo_hi[0] <= lo_hi[1], f"randomization.{k}", f"needs [low, high] with 0 < low <= high, got {lo_hi}")
@@ -354,6 +457,10 @@ def validate(c: NasraConfig) -> None:
     _check(c.eval.videos >= 0, "eval.videos", "must be >= 0")
     _check(len(c.report.controllers) > 0, "report.controllers", "needs at least one controller")
     _check(c.report.min_trials >= 1, "report.min_trials", "must be >= 1")
+    _check(c.demos.expert in EXPERTS, "demos.expert", f"unknown expert '{c.demos.expert}' (choose from {', '.join(EXPERTS)})")
+    _check(c.demos.episodes > 0, "demos.episodes", f"must be > 0, got {c.demos.episodes}")
+    _check(0.0 <= c.demos.beta <= 1.0, "demos.beta", f"a probability in [0, 1], got {c.demos.beta}")
+    _check(c.demos.joint_speed_scale > 0, "demos.joint_speed_scale", "must be > 0")
 
 
 def default_workers() -> int:

@@ -19,6 +19,7 @@ from nasra.config import NasraConfig, default_workers
 from nasra.control import make_controller
 from nasra.rollout import run_episode
 from nasra.stats import bootstrap_mean, wilson
+from nasra.sweep import job_cpus
 from nasra.task.assembly import AssemblyTask
 
 TRIALS_FILE = "trials.parquet"
@@ -136,7 +137,7 @@ def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> pd.Dat
     if have:
         print(f"resuming {path}: {len(have)} trials done, {len(todo)} to run")
     rows = df.to_dict("records")
-    workers = max(1, min(cfg.eval.workers or default_workers(), len(todo) or 1))
+    workers = max(1, min(cfg.eval.workers or job_cpus() or default_workers(), len(todo) or 1))  # in a sweep: its share of the cores
     bar = tqdm(total=cfg.eval.trials, initial=len(have), desc=f"eval {controller.name}", unit="trial", disable=not progress, dynamic_ncols=True)
 
     def collect(rec: dict) -> None:

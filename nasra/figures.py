@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-COLORS = {"pid_rigid": "tab:red", "impedance_soft": "tab:green", "ppo": "tab:blue"}  # the paper's Figure 2 colours
+COLORS = {"pid_rigid": "tab:red", "impedance_soft": "tab:green", "ppo": "tab:blue", "bc_dagger": "tab:brown", "ppo_bc": "tab:purple", "sac": "tab:orange"}  # Figure 2's, then the extras
 PHASE_COLORS = {"approach": "#f2f2f2", "transport": "#dde8f5", "insert": "#f5e6d3", "release": "#e3f1df", "seated": "#ffffff"}
 
 
@@ -123,5 +123,33 @@ def table1_bars(path: Path, rows: list[dict], note: str = "") -> None:
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper left", ncol=2)
     fig.suptitle("Table 1: ours (solid, 95 % intervals) vs the paper (hatched)" + (f" — {note}" if note else ""), fontsize=10)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def sample_efficiency(path: Path, curves: list, finals: dict[str, float], labels: dict[str, str], target: float, note: str = "") -> None:
+    """Success against environment steps (left) and wall-clock minutes (right), per training run: the
+    in-training deterministic eval (thin line, few trials) and the 500-trial eval of the run's final policy
+    (marker). curves: nasra.report_inputs.Curve; finals: controller -> 500-trial success of its eval run."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True, constrained_layout=True)
+    seen: set[str] = set()
+    for cv in curves:
+        lbl = labels.get(cv.controller, cv.controller) if cv.controller not in seen else None
+        seen.add(cv.controller)
+        for ax, x, xf in ((axes[0], cv.steps, cv.final_steps), (axes[1], cv.wall_s / 60.0, cv.final_wall_s / 60.0)):
+            ax.plot(x, 100 * cv.success, color=color(cv.controller), lw=1.2, alpha=0.8, marker=".", ms=4, label=lbl)
+            if cv.controller in finals:
+                ax.plot([xf], [100 * finals[cv.controller]], color=color(cv.controller), marker="*", ms=13, mec="k", ls="none")
+    for ax in axes:
+        ax.axhline(100 * target, color="k", ls="--", lw=0.8)
+        ax.set_ylim(-3, 103)
+        ax.grid(alpha=0.3)
+    axes[0].text(0.01, 100 * target + 1.5, f"paper: {100 * target:.1f} %", transform=axes[0].get_yaxis_transform(), fontsize=8)
+    axes[0].set_xlabel("environment steps (demonstrations included)")
+    axes[1].set_xlabel("wall-clock minutes on this machine (demonstrations included)")
+    axes[0].set_ylabel("success on seen parts (%)")
+    axes[0].legend(fontsize=8, loc="upper left")
+    fig.suptitle("Sample efficiency: lines = in-training deterministic eval (20 fixed trials), stars = 500-trial eval of the final policy"
+                 + (f"\n{note}" if note else ""), fontsize=9)  # fmt: skip
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -36,14 +36,20 @@ PAPER = {
 }
 PAPER_UNSEEN = {"ppo": 88.0}
 OURS = "ppo"  # the row the paired tests compare every other row with
-OUTPUTS = ("table1.md", "table1.csv", "table1.tex", "unseen.md", "unseen.csv", "figure2.png", "alpha_episode.png", "table1_bars.png")
+OUTPUTS = ("table1.md", "table1.csv", "table1.tex", "unseen.md", "unseen.csv", "figure2.png", "alpha_episode.png", "table1_bars.png", "sample_efficiency.png")
 README_BEGIN = "<!-- nasra report: begin (generated; edits between these markers are overwritten) -->"
 README_END = "<!-- nasra report: end -->"
 
 
+def row_controllers(inputs: Inputs, cfg: NasraConfig, objects: str = "seen") -> list[str]:
+    """Table rows: the paper's controllers, then the extras (report.extras) that have an eval on this set."""
+    extras = [c for c in cfg.report.extras if c not in cfg.report.controllers and (objects, c) in inputs.evals]
+    return [*cfg.report.controllers, *extras]
+
+
 def table1_rows(inputs: Inputs, cfg: NasraConfig) -> list[dict]:
     rows = []
-    for c in cfg.report.controllers:
+    for c in row_controllers(inputs, cfg):
         run = inputs.evals.get(("seen", c))
         row: dict[str, Any] = {"controller": c, "label": label(c), "objects": "seen", "run_id": run.run_id if run else ""}
         if run is not None:
@@ -101,7 +107,7 @@ def _part_sizes(run: EvalRun) -> dict[str, str]:
 
 def unseen_rows(inputs: Inputs, cfg: NasraConfig) -> tuple[list[dict], list[str]]:
     """Success per (kind, part) and per kind and overall, one column per controller."""
-    present = [c for c in cfg.report.controllers if ("unseen", c) in inputs.evals]
+    present = [c for c in row_controllers(inputs, cfg, "unseen") if ("unseen", c) in inputs.evals]
     frames = {c: inputs.evals[("unseen", c)].trials for c in present}
     sizes: dict[str, str] = {}
     for c in present:
@@ -114,7 +120,7 @@ def unseen_rows(inputs: Inputs, cfg: NasraConfig) -> tuple[list[dict], list[str]
     rows = []
     for kind, part, size, sel in groups:
         row: dict[str, Any] = {"kind": kind, "part": part, "size": size}
-        for c in cfg.report.controllers:
+        for c in present:
             if c not in frames:
                 continue
             df = frames[c][sel(frames[c])]
@@ -295,13 +301,18 @@ def make_figures(stage: Path, inputs: Inputs, rows: list[dict], cfg: NasraConfig
         bar_rows.append({"label": r["label"], "controller": r["controller"], "ours": ours, "paper": {k: r[f"paper_{k}"] for k in PAPER.get(r["controller"], {})}})
     figures.table1_bars(stage / "table1_bars.png", bar_rows, note)
 
+    if inputs.curves:
+        finals = {c: float(inputs.evals[("seen", c)].trials["success"].mean()) for c in {cv.controller for cv in inputs.curves} if ("seen", c) in inputs.evals}
+        figures.sample_efficiency(stage / "sample_efficiency.png", inputs.curves, finals, LABELS, PAPER[OURS]["success"] / 100.0, note)
+    else:
+        notes.append("sample-efficiency figure: skipped, no training runs")
     if not cfg.report.alpha_figure:
         notes.append("alpha figure: switched off (report.alpha_figure=false)")
     elif ("seen", OURS) not in inputs.evals:
         notes.append(f"alpha figure: skipped, no {label(OURS)} eval run on seen parts")
     else:
         traces: dict[str, dict] = {}
-        for c in cfg.report.controllers:
+        for c in row_controllers(inputs, cfg):
             run = inputs.evals.get(("seen", c))
             if run is None:
                 continue
@@ -360,14 +371,14 @@ def readme_section(inputs: Inputs, cfg: NasraConfig, uri: str, report_run: str |
         f"- MLflow store `{uri}`, experiment `{cfg.logger.experiment}`"
         + (f", report run `{report_run}` (tag nasra.command=report; these files are its artifacts)" if report_run else " (report.log_mlflow=false: no report run)"),
         "- Files: table1.md / .csv / .tex (Table 1 and the paired tests), unseen.md / .csv, figure2.png (training curves), "
-        "table1_bars.png, alpha_episode.png (α over one episode)",
+        "table1_bars.png, alpha_episode.png (α over one episode), sample_efficiency.png (success vs environment steps and wall time; extras included)",
         "",
         "### Eval runs",
         "",
     ]
     body = []
     for objects in OBJECT_SETS:
-        for c in cfg.report.controllers:
+        for c in row_controllers(inputs, cfg, objects):
             r = inputs.evals.get((objects, c))
             if r is None:
                 body.append([label(c), objects, "missing", "", "", "", ""])

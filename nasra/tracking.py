@@ -20,6 +20,7 @@ def tracking_uri(logger: LoggerConfig) -> str:
 def experiment_id(logger: LoggerConfig) -> str:
     """Set the tracking URI and return the experiment id (created with a local artifact root if new)."""
     import mlflow
+    from mlflow.exceptions import MlflowException
 
     uri = tracking_uri(logger)
     mlflow.set_tracking_uri(uri)
@@ -30,7 +31,44 @@ def experiment_id(logger: LoggerConfig) -> str:
     if uri.startswith("sqlite:///"):
         root = Path(uri[len("sqlite:///") :]).parent / "mlartifacts"
         artifacts = root.resolve().as_uri()
-    return mlflow.create_experiment(logger.experiment, artifact_location=artifacts)
+    try:
+        return mlflow.create_experiment(logger.experiment, artifact_location=artifacts)
+    except MlflowException:  # another job of a sweep made it first
+        exp = mlflow.get_experiment_by_name(logger.experiment)
+        if exp is None:
+            raise
+        return exp.experiment_id
+
+
+def check_store(logger: LoggerConfig, timeout_s: float = 5.0) -> None:
+    """Fail early, in one line (UserError), when logger.tracking_uri cannot work: an HTTP(S) tracking
+    server that does not answer /health, or a sqlite file whose directory cannot be made. (MLflow itself
+    retries an unreachable server for minutes, then raises a traceback.)"""
+    import urllib.error
+    import urllib.request
+
+    from nasra.cli import UserError
+
+    uri = logger.tracking_uri
+    if not uri:
+        return
+    scheme = uri.split(":", 1)[0].lower() if ":" in uri else ""
+    if scheme in ("http", "https"):
+        try:
+            with urllib.request.urlopen(uri.rstrip("/") + "/health", timeout=timeout_s) as r:  # noqa: S310 - the user's own URI
+                r.read(16)
+        except urllib.error.HTTPError as e:
+            raise UserError(f"logger.tracking_uri={uri}: answers, but not as an MLflow tracking server (HTTP {e.code} on /health)") from None
+        except (urllib.error.URLError, OSError, ValueError) as e:
+            reason = getattr(e, "reason", e)
+            raise UserError(f"logger.tracking_uri={uri}: no MLflow tracking server answers ({reason}); start one with `nasra server`") from None
+    elif scheme == "sqlite":
+        path = uri[len("sqlite:///") :] if uri.startswith("sqlite:///") else ""
+        if path and path != ":memory:":
+            try:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise UserError(f"logger.tracking_uri={uri}: cannot make the store's directory ({e.strerror})") from None
 
 
 def git_commit() -> str:

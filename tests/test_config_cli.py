@@ -58,7 +58,8 @@ def test_every_group_option_composes():
     for group in sorted(p for p in CONF_DIR.iterdir() if p.is_dir() and p.name not in ("hydra",)):
         for option in sorted(group.glob("*.yaml")):
             prefix = "+" if group.name == "objects" else ""
-            cfg = compose_config("sim", [f"{prefix}{group.name}={option.stem}"])
+            config = "train" if group.name == "collector" else "sim"  # collector sets controller.hparams.collector (training only)
+            cfg = compose_config(config, [f"{prefix}{group.name}={option.stem}"])
             assert cfg is not None, option
 
 

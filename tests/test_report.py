@@ -31,7 +31,7 @@ def eval_cli(store: Path, name: str, *overrides: str) -> str:
     return runs.iloc[0]["run_id"]
 
 
-def log_synthetic_eval(store: Path, controller: str, objects: str, trials: pd.DataFrame, terminate: bool = True) -> str:
+def log_synthetic_eval(store: Path, controller: str, objects: str, trials: pd.DataFrame, terminate: bool = True, perception: str = "state") -> str:
     """An eval run as nasra.evaluate.log_eval makes it (tags, trials.parquet, config.yaml), from a table we choose."""
     from nasra.tracking import experiment_id
 
@@ -45,6 +45,7 @@ def log_synthetic_eval(store: Path, controller: str, objects: str, trials: pd.Da
     client = MlflowClient(uri_of(store))
     run = client.create_run(experiment_id(LoggerConfig(tracking_uri=uri_of(store))), tags=tags)
     client.log_param(run.info.run_id, "trials", str(len(trials)))
+    client.log_param(run.info.run_id, "perception", perception)
     client.log_artifact(run.info.run_id, str(d / TRIALS_FILE))
     client.log_artifact(run.info.run_id, str(d / "config.yaml"))
     if terminate:
@@ -109,6 +110,10 @@ def store(tmp_path_factory):
     runs["ppo/unseen"] = log_synthetic_eval(s, "ppo", "unseen", nasra_like(base_unseen, [False, True, True], [np.nan, 6.0, 6.5], [0.0, 3.0, 7.0]))
     # a newer ppo/seen run still RUNNING: not finished, so not an input
     runs["running"] = log_synthetic_eval(s, "ppo", "seen", nasra_like(base_seen, [False] * 3, [np.nan] * 3, [1.0] * 3), terminate=False)
+    # a newer pid_rigid/seen eval with vision: Table 1 compares state perception, so not an input
+    runs["pid_pointcloud"] = log_synthetic_eval(s, "pid_rigid", "seen", synthetic("pid_rigid", [False] * 3, [np.nan] * 3, [1.0] * 3), perception="pointcloud")
+    # an extra row (report.extras) with a seen eval only: shown, labelled; its missing unseen eval is no error
+    runs["sac/seen"] = log_synthetic_eval(s, "sac", "seen", nasra_like(base_seen, [True, True, False], [4.0, 4.5, np.nan], [3.0, 4.0, 5.0]).assign(controller="sac"))
     runs["train0"] = log_train(s, 0, [-50.0, -20.0, 5.0, 12.0])
     runs["train1"] = log_train(s, 1, [-60.0, -30.0, 0.0, 8.0, 9.0])
     runs["train_decoy"] = log_train(s, 0, [1.0, 2.0])  # newer seed-0 run, not in runs.txt
@@ -158,7 +163,8 @@ def test_table1_and_unseen_equal_the_numbers_recomputed_from_the_trials(store, t
     assert {"table1.md", "table1.csv", "table1.tex", "unseen.md", "unseen.csv", "figure2.png", "table1_bars.png", "alpha_episode.png", "README.md"} <= names
 
     table = pd.read_csv(out / "table1.csv").set_index("controller")
-    assert list(table.index) == ["pid_rigid", "impedance_soft", "ppo"] and table["complete"].all()
+    assert list(table.index) == ["pid_rigid", "impedance_soft", "ppo", "sac"] and table["complete"].all()
+    assert table.loc["sac", "label"] == "SAC (extra)" and table.loc["sac", "success_rate"] == pytest.approx(2 / 3)
     for c in table.index:
         assert table.loc[c, "run_id"] == runs[f"{c}/seen"]  # latest FINISHED run, not the decoys
         df = trials_of(s, runs[f"{c}/seen"])

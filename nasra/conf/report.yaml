@@ -20,6 +20,7 @@ seed: 0
 report:
   out_dir: reports          # tables and figures land here together, only once every one is made
   controllers: [pid_rigid, impedance_soft, ppo]   # Table 1 rows (ppo = NASRA), in this order
+  extras: [bc_dagger, ppo_bc, sac]   # extra, labelled rows after them, each shown only when it has an eval
   eval_runs:                # pin eval runs: report.eval_runs.seen.ppo=<run id>; null: the latest FINISHED eval
     seen: {pid_rigid: null, impedance_soft: null, ppo: null}
     unseen: {pid_rigid: null, impedance_soft: null, ppo: null}
@@ -29,3 +30,4 @@ report:
   allow_missing: false      # development only: tables from the runs present, marked INCOMPLETE
   alpha_figure: true        # roll out trial 0 of each eval's config to plot alpha over an episode
   log_mlflow: true          # log the files as artifacts of a report run (tag nasra.command=report)
+  sweep: null               # only runs of one multirun: its id (tag nasra.sweep, printed at the sweep's end) or latest

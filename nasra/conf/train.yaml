@@ -13,6 +13,7 @@ defaults:
   - reward: eq1
   - perception: state
   - controller: ppo
+  - collector: local      # local | ray (distributed collection: conf/collector/)
   - logger: mlflow
   - experiment: null
   - debug: null

@@ -15,6 +15,7 @@ def make_controller(cfg: NasraConfig):
     if "_target_" not in spec:
         raise ConfigError(f"controller '{spec.get('name', '?')}' is not runnable here (no _target_ in its config)")
     name = spec.pop("name", spec["_target_"].rsplit(".", 1)[-1])
+    spec.pop("hparams", None)  # training hyperparameters (nasra train); `debug=smoke` adds them to any controller
     try:
         controller = instantiate(spec, _convert_="all")
     except InstantiationException as e:

@@ -57,9 +57,14 @@ class RandomPolicy:
 class _PlannedBaseline:
     """Shared reset: the robot's kinematics and the planner on the perceived poses."""
 
+    name: str
     params: PlannerParams
 
     def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
+        if "latent" in task.layout.sizes:
+            from nasra.cli import UserError
+
+            raise UserError(f"{self.name} plans on a part pose: use perception=state or perception=pointcloud, not {task.cfg.perception.kind}")
         self.s = task.layout.slices()
         self.kin = ArmKinematics(task.model)
         self.dt = task.control_dt

@@ -20,9 +20,24 @@ SHIPPED = Path(__file__).resolve().parents[2] / "reports" / "policy" / "policy.p
 TRAIN_RUNS = Path("runs") / "train"
 
 
-def resolve_checkpoint(spec: str | None) -> Path:
+def shipped_policy(name: str) -> Path:
+    """The committed policy of a controller: reports/policy/policy.pt (NASRA), reports/policy/<name>.pt (extras)."""
+    return SHIPPED if name == "ppo" else SHIPPED.with_name(f"{name}.pt")
+
+
+def _trained_as(run_dir: Path) -> str:
+    """The controller name a training run dir was made with (its config.yaml)."""
+    from omegaconf import OmegaConf
+
+    try:
+        return str(OmegaConf.load(run_dir / "config.yaml").controller.name)
+    except Exception:  # noqa: BLE001 - an unreadable run dir is simply not a match
+        return ""
+
+
+def resolve_checkpoint(spec: str | None, name: str = "ppo") -> Path:
     """A checkpoint file, a training run dir, an MLflow run id; default: the latest finished local
-    training run, else the shipped policy."""
+    training run of this controller (by name), else its shipped policy."""
     from nasra.cli import UserError
     from nasra.rl.train import DONE_MARKER
 
@@ -38,12 +53,12 @@ def resolve_checkpoint(spec: str | None) -> Path:
         if len(spec) == 32 and all(c in "0123456789abcdef" for c in spec):
             return _from_mlflow(spec)
         raise UserError(f"controller.checkpoint={spec}: not a file, a run dir or an MLflow run id")
-    finished = sorted((d for d in TRAIN_RUNS.glob("*") if (d / DONE_MARKER).exists()), key=lambda d: d.stat().st_mtime)
+    finished = [d for d in TRAIN_RUNS.glob("*") if (d / DONE_MARKER).exists() and _trained_as(d) == name]
     if finished:
-        return finished[-1] / "checkpoints" / checkpoint.FINAL
-    if SHIPPED.is_file():
-        return SHIPPED
-    raise UserError("no PPO checkpoint: train one (nasra train controller=ppo) or pass controller.checkpoint=<path|run dir|MLflow run id>")
+        return max(finished, key=lambda d: (d / DONE_MARKER).stat().st_mtime) / "checkpoints" / checkpoint.FINAL
+    if shipped_policy(name).is_file():
+        return shipped_policy(name)
+    raise UserError(f"no {name} checkpoint: train one (nasra train controller={name}) or pass controller.checkpoint=<path|run dir|MLflow run id>")
 
 
 def _from_mlflow(run_id: str) -> Path:
@@ -58,12 +73,12 @@ def _from_mlflow(run_id: str) -> Path:
 
 
 class PPOController:
-    def __init__(self, name: str = "ppo", checkpoint: str | None = None, deterministic: bool = True, hparams: Any = None):
+    def __init__(self, name: str = "ppo", checkpoint: str | None = None, deterministic: bool = True):
         from nasra.cli import UserError
 
         self.name = name
-        path = resolve_checkpoint(checkpoint)
-        print(f"nasra: PPO checkpoint {path}")
+        path = resolve_checkpoint(checkpoint, name)
+        print(f"nasra: {name} checkpoint {path}")
         try:
             state = load_checkpoint(path)
         except Exception as e:  # noqa: BLE001 - unreadable or foreign file: one line for the user
@@ -78,7 +93,7 @@ class PPOController:
         return self
 
     def _build(self, state: dict[str, Any], deterministic: bool) -> None:
-        self.actor = make_actor(state["obs_dim"], state["act_dim"], state["hidden"], state["init_log_std"])
+        self.actor = make_actor(state["obs_dim"], state["act_dim"], state["hidden"], state["init_log_std"], bool(state.get("state_scale", False)))
         self.actor.load_state_dict(state["actor"])
         self.actor.eval()
         self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
@@ -95,9 +110,12 @@ class PPOController:
         if not self.deterministic:
             torch.manual_seed(task.seed)
 
-    def act(self, obs: np.ndarray, info: dict) -> Command:
+    def action(self, obs: np.ndarray) -> np.ndarray:
+        """The actor's action in its own units (joints in [-1, 1] before joint_speed_scale, alpha in [0, 1])."""
         mode = ExplorationType.DETERMINISTIC if self.deterministic else ExplorationType.RANDOM
         with torch.no_grad(), set_exploration_type(mode):
             td = self.norm(TensorDict(observation=torch.as_tensor(obs, dtype=torch.float32)))
-            action = self.actor(td)["action"].reshape(-1).numpy()
-        return self.task.command_from_action(action * self.scale)
+            return self.actor(td)["action"].reshape(-1).numpy()
+
+    def act(self, obs: np.ndarray, info: dict) -> Command:
+        return self.task.command_from_action(self.action(obs) * self.scale)

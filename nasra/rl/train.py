@@ -1,5 +1,7 @@
-"""`nasra train controller=ppo`: TorchRL PPO on the batched assembly env (ppo_mujoco's order:
-models -> env -> Collector -> GAE -> ClipPPOLoss -> optimizer -> logger -> loop)."""
+"""`nasra train controller=<ppo|ppo_bc|sac|sac_bc>`: the loop every algorithm shares (TorchRL's example
+order: models -> env -> Collector -> learner -> logger -> loop), with checkpoints, resume, MLflow and the
+periodic deterministic evaluation. The algorithm-specific updates are nasra.rl.ppo and nasra.rl.sac;
+init=bc clones the actor on `nasra demos` first (nasra.rl.bc)."""
 
 from __future__ import annotations
 
@@ -10,23 +12,24 @@ from typing import Any
 import numpy as np
 import torch
 from tensordict import TensorDict
-from torchrl.collectors import Collector
 from torchrl.envs import Compose, RewardScaling, RewardSum, StepCounter, TransformedEnv
 from torchrl.envs.transforms import VecNormV2
-from torchrl.objectives import ClipPPOLoss
-from torchrl.objectives.value import GAE
 from tqdm import tqdm
 
-from nasra.config import NasraConfig, PPOConfig, ppo_hparams
+from nasra.collectors import make_collector
+from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, train_hparams
 from nasra.envs.torchrl_env import BatchedAssemblyEnv
 from nasra.rl import checkpoint
-from nasra.rl.models import make_actor, make_critic
+from nasra.rl.models import make_actor
+from nasra.rl.ppo import PPOLearner
+from nasra.rl.sac import SACLearner
 from nasra.task.assembly import action_dim, obs_layout
 
 DONE_MARKER = "finished"
+SNAPSHOTS = "policies"  # run_dir/policies/policy_<frames>.pt at every deterministic evaluation
 
 
-def make_env(cfg: NasraConfig, hp: PPOConfig, seed: int) -> TransformedEnv:
+def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
     base = BatchedAssemblyEnv(cfg, hp.num_envs, threads=hp.env_threads, seed=seed, joint_speed_scale=hp.joint_speed_scale)
     # RewardSum first: the logged episode reward is Eq. 1's, before the learner's constant scaling
     transforms = Compose(
@@ -42,7 +45,7 @@ def vecnorm_of(env: TransformedEnv) -> VecNormV2:
     return env.transform[-1]
 
 
-def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: PPOConfig) -> dict[str, Any]:
+def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> dict[str, Any]:
     """What evaluation needs: actor weights, the observation normalization, the architecture."""
     vn = vecnorm_of(env)
     return {
@@ -55,6 +58,8 @@ def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: PPOConfig) ->
         "init_log_std": hp.init_log_std,
         "joint_speed_scale": hp.joint_speed_scale,
         "coupling": cfg.gripper.coupling,
+        "state_scale": hp.algorithm == "sac",
+        "algorithm": hp.algorithm,
     }
 
 
@@ -69,6 +74,12 @@ def _set_rng_state(state: dict[str, Any]) -> None:
     np.random.set_state((name, key.numpy().astype(np.uint32), pos, has_gauss, cached))
 
 
+def make_learner(hp: PPOConfig | SACConfig, actor, env: TransformedEnv, example: TensorDict, obs_dim: int, act_dim: int):
+    if isinstance(hp, SACConfig):
+        return SACLearner(hp, actor, obs_dim, act_dim, example, vecnorm_of(env))
+    return PPOLearner(hp, actor, obs_dim, example)
+
+
 def main(cfg: NasraConfig, run_dir: Path) -> int:
     import mlflow
     from omegaconf import OmegaConf
@@ -76,7 +87,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     from nasra.cli import UserError
     from nasra.tracking import experiment_id, git_commit
 
-    hp = ppo_hparams(cfg)
+    hp = train_hparams(cfg)
+    name = cfg.controller["name"]
     resume_state = None
     if cfg.resume:
         run_dir = Path(cfg.resume)
@@ -85,82 +97,109 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             raise UserError(f"resume={cfg.resume}: no checkpoint at {path}")
         resume_state = checkpoint.load(path)
         print(f"resuming {run_dir} from {resume_state['frames']} frames")
+    t_start = time.perf_counter()
+    elapsed_before = float(resume_state.get("elapsed_s", 0.0)) if resume_state is not None else 0.0
     torch.manual_seed(cfg.seed)
     np.random.seed(cfg.seed)
-    torch.set_num_threads(1)  # the physics threads take the cores; the MLP is small
+    torch.set_num_threads(1)  # the physics threads take the cores; the MLPs are small
 
     frames = 0
     env_seed = cfg.seed if resume_state is None else cfg.seed * 1_000_003 + resume_state["frames"]
     env = make_env(cfg, hp, env_seed)
     obs_dim, act_dim = obs_layout(cfg).dim, action_dim(cfg)
-    actor = make_actor(obs_dim, act_dim, hp.hidden, hp.init_log_std)
-    critic = make_critic(obs_dim, hp.hidden)
+    actor = make_actor(obs_dim, act_dim, hp.hidden, hp.init_log_std, state_scale=hp.algorithm == "sac")
     with torch.no_grad():  # materialize lazy pieces and the normalizer's keys
-        td = env.reset()
-        actor(td)
-        critic(td)
-    advantage = GAE(gamma=hp.gamma, lmbda=hp.lmbda, value_network=critic, average_gae=False)
-    loss_fn = ClipPPOLoss(actor, critic, clip_epsilon=hp.clip_epsilon, entropy_coeff=hp.entropy_coeff,
-                          critic_coeff=hp.critic_coeff, loss_critic_type="smooth_l1", normalize_advantage=True)  # fmt: skip
-    optim = torch.optim.Adam(loss_fn.parameters(), lr=hp.lr)
+        example = env.reset()
+        actor(example)
+    learner = make_learner(hp, actor, env, example, obs_dim, act_dim)
     mlflow_run_id = None
     if resume_state is not None:
         actor.load_state_dict(resume_state["actor"])
-        critic.load_state_dict(resume_state["critic"])
-        optim.load_state_dict(resume_state["optim"])
+        learner.load_state_dict(resume_state)
         vecnorm_of(env).set_extra_state(resume_state["vecnorm"])
         frames = int(resume_state["frames"])
         _set_rng_state(resume_state["rng"])
         mlflow_run_id = resume_state.get("mlflow_run_id")
 
-    collector = Collector(env, actor, frames_per_batch=hp.frames_per_batch, total_frames=max(hp.total_frames - frames, hp.frames_per_batch))
+    bc_log, demo_metas = warm_start(actor, env, hp, cfg.seed) if hp.init == "bc" and resume_state is None else ([], [])
+    if hp.init == "bc":
+        vecnorm_of(env).freeze()  # the cloned actor's input scaling stays fixed (also after a resume)
+    collector_kwargs = dict(learner.collector_kwargs)
+    if hp.init == "bc" or frames > 0:
+        collector_kwargs.pop("init_random_frames", None)  # a cloned or resumed actor acts from the start
+    collector = make_collector(cfg, hp, env, actor, env_seed, frames_per_batch=hp.frames_per_batch,  # collector=local|ray
+                               total_frames=max(hp.total_frames - frames, hp.frames_per_batch), **collector_kwargs)  # fmt: skip
     ckpt_dir = run_dir / "checkpoints"
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
 
-    def save_checkpoint(name: str) -> Path:
+    def elapsed() -> float:
+        """Training wall time so far, across resumes (for success-vs-wall-clock curves)."""
+        return elapsed_before + time.perf_counter() - t_start
+
+    def save_snapshot() -> None:
+        """The policy at this point (small: what acting needs), kept for learning curves of later evals."""
+        state = {**policy_state(actor, env, cfg, hp), "frames": frames, "elapsed_s": elapsed(), "seed": cfg.seed}
+        checkpoint.save(state, run_dir / SNAPSHOTS / f"policy_{frames:08d}.pt")
+
+    def save_checkpoint(ckpt_name: str) -> Path:
         state = {
             **policy_state(actor, env, cfg, hp),
-            "critic": critic.state_dict(),
-            "optim": optim.state_dict(),
+            **learner.state_dict(),
             "vecnorm": vecnorm_of(env).get_extra_state(),
             "frames": frames,
+            "elapsed_s": elapsed(),
             "rng": _rng_state(),
             "mlflow_run_id": run.info.run_id,
             "seed": cfg.seed,
         }
-        path = ckpt_dir / name
+        path = ckpt_dir / ckpt_name
         checkpoint.save(state, path)
         return path
 
-    tags = {"nasra.command": "train", "nasra.controller": "ppo", "nasra.seed": str(cfg.seed), "nasra.objects": cfg.objects.name,
-            "nasra.git_commit": git_commit(), "nasra.run_dir": str(run_dir.resolve())}  # fmt: skip
+    tags = {"nasra.command": "train", "nasra.controller": name, "nasra.algorithm": hp.algorithm, "nasra.init": hp.init,
+            "nasra.seed": str(cfg.seed), "nasra.objects": cfg.objects.name, "nasra.git_commit": git_commit(),
+            "nasra.run_dir": str(run_dir.resolve())}  # fmt: skip
     exp = experiment_id(cfg.logger)
-    run = mlflow.start_run(run_id=mlflow_run_id) if mlflow_run_id else mlflow.start_run(experiment_id=exp, run_name=f"train-ppo-seed{cfg.seed}", tags=tags)
+    run = mlflow.start_run(run_id=mlflow_run_id) if mlflow_run_id else mlflow.start_run(experiment_id=exp, run_name=f"train-{name}-seed{cfg.seed}", tags=tags)
     if mlflow_run_id is None:
         mlflow.log_params({f"hp.{k}": v for k, v in vars(hp).items()} | {"seed": cfg.seed, "objects": cfg.objects.name})
         mlflow.log_artifact(str(run_dir / "config.yaml"))
-    print(f"nasra train: PPO, {hp.total_frames} frames, {hp.num_envs} envs, run dir {run_dir}, MLflow run {run.info.run_id}")
+    for epoch, nll, err in bc_log:
+        mlflow.log_metrics({"bc/nll": nll, "bc/abs_error": err}, step=epoch)
+    if demo_metas:  # what the demonstrations cost, for sample-efficiency curves (env steps and wall time before training)
+        mlflow.log_params({"demos.dirs": ",".join(m["dir"] for m in demo_metas),
+                           "demos.env_steps": sum(int(m.get("env_steps", m["samples"])) for m in demo_metas),
+                           "demos.wall_s": round(sum(float(m.get("wall_s", 0.0)) for m in demo_metas), 1)})  # fmt: skip
+    print(f"nasra train: {name} ({hp.algorithm.upper()}, init {hp.init}), {hp.total_frames} frames, {hp.num_envs} envs, run dir {run_dir}, MLflow run {run.info.run_id}")
 
+    if hp.init == "bc" and resume_state is None:
+        save_snapshot()  # the cloned policy, before any fine-tuning: the curve's first point
+        if hp.total_frames > 0:
+            mlflow.log_metrics(deterministic_eval(cfg, hp, actor, env) | {"time/elapsed_s": elapsed()}, step=0)
     next_ckpt = frames + hp.checkpoint_every_frames
     next_eval = frames + hp.eval_every_frames
-    bar = tqdm(total=hp.total_frames, initial=frames, unit="frame", unit_scale=True, dynamic_ncols=True, desc="train ppo")
+    bar = tqdm(total=hp.total_frames, initial=frames, unit="frame", unit_scale=True, dynamic_ncols=True, desc=f"train {name}")
     t_last = time.perf_counter()
+    iteration = 0
     try:
-        for data in collector:
+        for data in collector if frames < hp.total_frames else []:
             t_collect = time.perf_counter() - t_last
             n = data.numel()
             frames += n
             metrics = batch_metrics(data)
             t0 = time.perf_counter()
-            metrics |= ppo_update(data, advantage, loss_fn, optim, hp)
+            metrics |= learner.update(data, critic_only=iteration < hp.critic_warmup_iters)
+            iteration += 1
             t_update = time.perf_counter() - t0
             t_last = time.perf_counter()
             metrics["frames_per_s"] = n / (t_collect + t_update)
             metrics["collect_frames_per_s"] = n / t_collect
             if frames >= next_eval or frames >= hp.total_frames:
                 metrics |= deterministic_eval(cfg, hp, actor, env)
+                save_snapshot()
                 next_eval += hp.eval_every_frames
+            metrics["time/elapsed_s"] = elapsed()
             mlflow.log_metrics({k: float(v) for k, v in metrics.items() if np.isfinite(v)}, step=frames)
             bar.update(n)
             bar.set_postfix(reward=f"{metrics.get('train/episode_reward', float('nan')):.1f}",
@@ -173,6 +212,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     finally:
         bar.close()
         collector.shutdown()
+    if hp.total_frames == 0:  # cloning alone: evaluate what was cloned
+        mlflow.log_metrics(deterministic_eval(cfg, hp, actor, env) | {"time/elapsed_s": elapsed()}, step=0)
     final = save_checkpoint(checkpoint.FINAL)
     save_checkpoint(checkpoint.LAST)
     checkpoint.export_policy(final, run_dir / "policy.pt")
@@ -204,29 +245,30 @@ def batch_metrics(data: TensorDict) -> dict[str, float]:
     return out
 
 
-def ppo_update(data: TensorDict, advantage: GAE, loss_fn: ClipPPOLoss, optim: torch.optim.Optimizer, hp: PPOConfig) -> dict[str, float]:
-    with torch.no_grad():
-        advantage(data)
-    flat = data.reshape(-1)
-    sums: dict[str, float] = {}
-    count = 0
-    for _ in range(hp.epochs):
-        for idx in torch.randperm(flat.numel()).split(hp.minibatch_size):
-            out = loss_fn(flat[idx])
-            loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
-            optim.zero_grad()
-            loss.backward()
-            grad_norm = torch.nn.utils.clip_grad_norm_(loss_fn.parameters(), hp.max_grad_norm)
-            optim.step()
-            count += 1
-            for k in ("loss_objective", "loss_critic", "loss_entropy", "entropy", "kl_approx", "clip_fraction", "ESS"):
-                if k in out.keys():
-                    sums[k] = sums.get(k, 0.0) + float(out[k].detach().mean())
-            sums["grad_norm"] = sums.get("grad_norm", 0.0) + float(grad_norm)
-    return {f"loss/{k}": v / count for k, v in sums.items()}
+def warm_start(actor, env: TransformedEnv, hp: TrainConfig, seed: int) -> tuple[list[tuple[int, float, float]], list[dict]]:
+    """init=bc: the demonstrations set (and freeze) the observation normalization, then the actor is cloned."""
+    from nasra.cli import UserError
+    from nasra.rl.bc import clone, set_obs_stats
+    from nasra.rl.demos import load_demos
+
+    obs, action, metas = load_demos(hp.demos)
+    for m in metas:
+        if m["joint_speed_scale"] != hp.joint_speed_scale:
+            raise UserError(f"demos in {m['dir']} were recorded at joint_speed_scale={m['joint_speed_scale']}, the policy uses {hp.joint_speed_scale}")
+    if obs.shape[1] != obs_layout(env.base_env.cfg).dim or action.shape[1] != action_dim(env.base_env.cfg):
+        raise UserError(f"demos have {obs.shape[1]}-D observations and {action.shape[1]}-D actions; this task needs other sizes")
+    vn = vecnorm_of(env)
+    set_obs_stats(vn, obs)
+    obs_norm = (torch.as_tensor(obs) - vn.loc["observation"]) / vn.scale["observation"]
+    print(f"behaviour cloning: {len(obs)} samples from {', '.join(m['dir'] for m in metas)}, {hp.bc_epochs} epochs")
+    log = []
+    for epoch, nll, err in tqdm(clone(actor, obs_norm, action, hp.bc_epochs, hp.bc_lr, hp.bc_batch, seed), total=hp.bc_epochs, desc="bc", unit="epoch"):
+        log.append((epoch, nll, err))
+    print(f"behaviour cloning: NLL {log[0][1]:.3f} -> {log[-1][1]:.3f}, mean |mode - demo| {log[0][2]:.3f} -> {log[-1][2]:.3f}")
+    return log, metas
 
 
-def deterministic_eval(cfg: NasraConfig, hp: PPOConfig, actor, env: TransformedEnv) -> dict[str, float]:
+def deterministic_eval(cfg: NasraConfig, hp: TrainConfig, actor, env: TransformedEnv) -> dict[str, float]:
     """Mean-action episodes on fixed trial seeds, through the same controller class `nasra eval` uses."""
     from nasra.rl.policy import PPOController
     from nasra.rollout import run_episode

@@ -15,6 +15,7 @@ import numpy as np
 from nasra import names
 from nasra.config import NasraConfig
 from nasra.control.hybrid import ArmServo, Command
+from nasra.perception import LATENT_DIMS, make_perception
 from nasra.sim.cell import BuiltCell, build_cell
 from nasra.sim.gripper import GripperDrive, grasp_tcp_z
 from nasra.task import rewards
@@ -53,7 +54,7 @@ def obs_layout(cfg: NasraConfig) -> ObsLayout:
             "q": 6, "qd": 6, "f_ext": 6, "tactile": n_tactile, "prev_action": action_dim(cfg),
             "tcp_pos": 3, "tcp_rot": 6, "part_pos": 3, "part_yaw": 2, "part_extent": 2,
             "target_pos": 3, "part_minus_tcp": 3, "target_minus_part": 3, "time_frac": 1,
-        }
+        } | ({"latent": LATENT_DIMS[cfg.perception.kind]} if cfg.perception.kind in LATENT_DIMS else {})
     )  # fmt: skip
 
 
@@ -74,6 +75,7 @@ class AssemblyTask:
         self.n_action = action_dim(cfg)
         self.alpha_range = (cfg.gripper.alpha_min, cfg.gripper.alpha_max)
         self.reach_only = cfg.cell.task == "reach"
+        self.perception = make_perception(cfg)  # None for perception=state (noisy true poses)
         self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
@@ -104,6 +106,8 @@ class AssemblyTask:
         self.drive.apply(d, 0.0, 0.0)
         self.servo.command_velocity(d, np.zeros(N_ARM))
         mujoco.mj_forward(m, d)
+        if self.perception is not None:
+            self.perception.reset(m, d, seed, self.cell.geometry)
         self.step_count = 0
         self.prev_action = np.zeros(self.n_action)
         self.seated_since: float | None = None
@@ -261,8 +265,11 @@ class AssemblyTask:
         mujoco.mj_kinematics(self.model, kin)
         tcp = kin.site_xpos[self.ids.tcp].copy()
         rot = kin.site_xmat[self.ids.tcp].reshape(3, 3)[:, :2].T.ravel()
-        part_pos = d.xpos[self.ids.part_body] + rest[0:3]
-        yaw = _yaw(d.xquat[self.ids.part_body]) + rest[3]
+        if self.perception is None:
+            part_pos = d.xpos[self.ids.part_body] + rest[0:3]
+            yaw = _yaw(d.xquat[self.ids.part_body]) + rest[3]
+        else:
+            part_pos, yaw = self.perception.observe(d, tcp, tactile)
         geom = self.cell.geometry
         target = self.cell.seat_pos + rest[4:7]
         obs = np.concatenate(
@@ -270,6 +277,8 @@ class AssemblyTask:
              [geom.radius, geom.height], target, part_pos - tcp, target - part_pos,
              [self.step_count / self.max_steps]]
         )  # fmt: skip
+        if self.perception is not None and self.perception.latent is not None:
+            obs = np.concatenate([obs, self.perception.latent])
         return obs.astype(np.float32)
 
     def _info(self, terms: dict | None, collision: float, assembly: float) -> dict:

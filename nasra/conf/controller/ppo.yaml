@@ -4,6 +4,7 @@ name: ppo
 checkpoint: null       # eval: checkpoint file, training run dir or MLflow run id; null: latest finished local run, else reports/policy
 deterministic: true    # eval acts with the distribution's mode; false samples (seeded per trial)
 hparams:               # training (schema: nasra.config.PPOConfig)
+  algorithm: ppo               # ppo or sac (picks the schema and the learner)
   total_frames: 2000000        # environment steps, the paper's budget
   num_envs: 32                 # MuJoCo datas stepped by the one batched TorchRL env
   frames_per_batch: 4096       # frames collected per PPO iteration (num_envs x 128 steps)
@@ -25,3 +26,9 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   eval_every_frames: 200000    # deterministic evaluation period
   eval_trials: 20              # fixed trials of that evaluation (seeds eval_seed + i)
   eval_seed: 1000000           # far from the 500-trial eval's seeds 0..499
+  init: scratch                # scratch: the paper's PPO from scratch; bc: clone the actor on demonstrations first
+  demos: []                    # bc: `nasra demos` run dirs (aggregated); empty: the latest runs/demos/*
+  bc_epochs: 30                # bc: passes over the demonstrations
+  bc_lr: 1.0e-3                # bc: Adam learning rate of the cloning
+  bc_batch: 512                # bc: minibatch size of the cloning
+  critic_warmup_iters: 0       # first iterations that fit only the critic (keeps a cloned actor while the value catches up)

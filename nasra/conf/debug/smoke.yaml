@@ -12,8 +12,6 @@ controller:
     total_frames: 2048
     num_envs: 8
     frames_per_batch: 512
-    epochs: 2
-    minibatch_size: 256
     checkpoint_every_frames: 1024
     eval_every_frames: 2048
     eval_trials: 2

@@ -1,1 +1,1 @@
-kind: state  # noisy true part and seat poses (noise group); vision kinds come with the perception issue
+kind: state  # noisy true part and seat poses (noise group): the fast default

@@ -1,0 +1,129 @@
+"""Where `nasra train` collects its frames: `controller.hparams.collector` (conf/collector/).
+
+- `local` (the default): TorchRL's `Collector` on the one batched env of the training process.
+- `ray`: TorchRL's own distributed collector, `Collector(backend="ray")` = `torchrl.collectors.distributed.
+  RayCollector`: `num_collectors` remote TorchRL Collectors (Ray actors, `cpus_per_collector` CPUs each) on
+  a Ray cluster, each stepping its own batched env of `num_envs` envs, in sync: every batch holds
+  frames_per_batch / num_collectors frames from each, collected with the weights of the latest update
+  (pushed before each batch), so PPO stays on-policy. The training process keeps its own env for the
+  periodic evaluation and the checkpoints' observation normalization: after every batch the remote
+  normalizers are averaged into it (equal counts: the exact merge of their running moments) and, with
+  more than one collector, sent back, so all of them normalize alike.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+from torchrl.collectors import Collector
+
+from nasra.config import NasraConfig, TrainConfig
+
+
+def make_collector(cfg: NasraConfig, hp: TrainConfig, env, actor, seed: int, **kwargs: Any):
+    """The collector of `nasra train`: kwargs are Collector's (frames_per_batch, total_frames, ...)."""
+    if hp.collector.kind == "local":
+        return Collector(env, actor, **kwargs)
+    return RayCollection(cfg, hp, env, actor, seed, **kwargs)
+
+
+def vecnorm(env):
+    """The VecNormV2 among an env's transforms (make_env puts one last)."""
+    from torchrl.envs.transforms import VecNormV2
+
+    transform = getattr(env, "transform", None)
+    for t in list(transform) if transform is not None and hasattr(transform, "__iter__") else [transform]:
+        if isinstance(t, VecNormV2):
+            return t
+    raise ValueError("the training env has no VecNormV2 transform")
+
+
+class RemoteCollector(Collector):
+    """TorchRL's Collector as a Ray actor: a one-line repr (Ray prefixes every log line of an actor with
+    it and RayCollector prints it once per actor; the Collector's own repr is a screenful), and access
+    to its env's observation normalizer."""
+
+    def __repr__(self) -> str:
+        return f"nasra-collector-{getattr(self, 'worker_idx', '?')}"
+
+    def print_remote_collector_info(self):
+        print(f"{self!r}: {self.env.batch_size.numel()} envs")
+
+    def norm_state(self) -> dict:
+        return vecnorm(self.env).get_extra_state()
+
+    def set_norm_state(self, state: dict, freeze: bool = False) -> None:
+        vn = vecnorm(self.env)
+        vn.set_extra_state(state)
+        if freeze:
+            vn.freeze()
+
+
+def _remote_env(cfg: NasraConfig, hp: TrainConfig, seed: int):
+    """Runs in a Ray actor: one batched env, seeded, with the training process's settings."""
+    import torch
+
+    from nasra.rl.train import make_env
+
+    torch.manual_seed(seed)
+    torch.set_num_threads(1)  # the physics threads take the cores; the MLP is small
+    return make_env(cfg, hp, seed)
+
+
+class RayCollection:
+    """TorchRL's RayCollector behind the local Collector's interface (iterate, shutdown)."""
+
+    def __init__(self, cfg: NasraConfig, hp: TrainConfig, env, actor, seed: int, **kwargs: Any):
+        from nasra.cli import UserError
+        from nasra.sweep import connect_ray
+
+        c = hp.collector
+        connect_ray({"address": c.address}, "collector=ray")
+        import ray
+
+        have = float(ray.cluster_resources().get("CPU", 0.0))
+        need = c.num_collectors * c.cpus_per_collector
+        if need > have:
+            raise UserError(
+                f"collector=ray: {c.num_collectors} collectors x {c.cpus_per_collector:g} CPUs need {need:g} CPUs, the Ray cluster has "
+                f"{have:g} (lower controller.hparams.collector.num_collectors or cpus_per_collector, or add nodes)"
+            )
+        self.env = env
+        makers = [functools.partial(_remote_env, cfg, hp, seed + 1_000_003 * i) for i in range(c.num_collectors)]
+        self.collector = Collector(
+            makers, actor, backend="ray", num_collectors=c.num_collectors, sync=True,
+            backend_options={"remote_configs": {"num_cpus": c.cpus_per_collector, "num_gpus": 0}, "collector_class": RemoteCollector,
+                             "ray_init_config": {"address": c.address}, "update_after_each_batch": True},
+            **kwargs,
+        )  # fmt: skip
+        self.collector.update_policy_weights_()  # the first sync (then before every batch)
+        print(f"collector=ray: {c.num_collectors} remote collectors x {hp.num_envs} envs on {ray.cluster_resources().get('CPU', 0):g} cluster CPUs")
+        self.frozen = bool(getattr(vecnorm(env), "frozen", False))  # init=bc: the cloned actor's input scaling stays
+        self._push(vecnorm(env).get_extra_state(), freeze=self.frozen)
+
+    def _push(self, state: dict, freeze: bool = False) -> None:
+        self.collector.map_fn("set_norm_state", list_of_args=[(state, freeze)] * self.collector.num_collectors)
+
+    def _pull(self) -> None:
+        """Average the remote normalizers (equal counts: the exact merge of their running moments) into the
+        local one and, with several collectors, send the average back."""
+        import torch
+
+        states = self.collector.map_fn("norm_state")
+        if not states or not states[0]:
+            return
+        merged = {k: torch.stack([torch.as_tensor(s[k]) for s in states]).double().mean(0).to(torch.as_tensor(states[0][k]).dtype) for k in states[0]}
+        vecnorm(self.env).set_extra_state(merged)
+        if len(states) > 1:
+            self._push(merged)
+
+    def __iter__(self):
+        for data in self.collector:
+            if not self.frozen:
+                self._pull()
+            # [collectors, envs, time] -> [collectors * envs, time]: the local Collector's layout
+            yield data.reshape(-1, data.shape[-1]) if data.ndim > 2 else data
+
+    def shutdown(self) -> None:
+        self.collector.shutdown()

@@ -1,0 +1,29 @@
+# nasra demos: scripted demonstrations in the policy's 7-D action space (c = alpha) for init=bc.
+defaults:
+  - nasra_schema
+  - _self_
+  - hydra: default
+  - cell: default
+  - robot: ur5e
+  - gripper: jamming
+  - objects/seen@objects
+  - randomization: default
+  - noise: gaussian
+  - perturbation: pushes
+  - reward: eq1
+  - perception: state
+  - controller: pid_rigid
+  - logger: mlflow
+  - experiment: null
+  - debug: null
+seed: 0
+demos:
+  expert: reactive       # reactive: phases read off the observation (nasra/rl/reactive.py); planner: PID-Rigid's planner (controller=pid_rigid)
+  episodes: 500          # expert episodes (episode i uses seed demos.seed + i)
+  seed: 2000000          # apart from the evals' seeds 0.. and the training evals' 1000000..
+  joint_speed_scale: 0.5 # must match controller.hparams.joint_speed_scale of the policy trained on them
+  squeeze: 1.0           # planner: under c = alpha the grip closes fully (alpha = 1 while holding)
+  learner: null          # DAgger: a policy checkpoint that acts in the expert's shadow (labels stay the expert's)
+  beta: 0.5              # DAgger: probability that the expert's action is executed at a step
+  keep_failed: false     # keep unsuccessful episodes (useful for DAgger rounds)
+  workers: null          # null: one per core

@@ -1,0 +1,53 @@
+"""Behaviour cloning, the warm start of `controller.hparams.init=bc`: fit the PPO actor to recorded
+demonstrations (nasra/rl/demos.py) by maximum likelihood under its own bounded TanhNormal, on the
+observation normalization the demonstrations define (frozen for the fine-tuning that follows)."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+from torchrl.envs.transforms import VecNormV2
+from torchrl.modules import ProbabilisticActor
+
+from nasra.rl.models import action_bounds
+
+# labels on the action bounds have zero density under a TanhNormal: pull them this far inside
+BOUND_MARGIN = 1e-3
+
+
+def set_obs_stats(vecnorm: VecNormV2, obs: np.ndarray) -> None:
+    """Make the env's VecNorm normalize with the demonstrations' mean and std, then freeze it.
+    VecNormV2 keeps bias-corrected running moments (loc = m1 / c, var = (m2 - m1^2) / c with
+    c = 1 - decay^count), so the moments are set to give exactly the data's mean and variance."""
+    x = torch.as_tensor(obs, dtype=torch.float64)
+    c = 1.0 - vecnorm.decay ** len(x)
+    m1 = x.mean(0) * c
+    vecnorm._loc["observation"].copy_(m1)
+    vecnorm._var["observation"].copy_(x.var(0) * c + m1**2)
+    vecnorm._count["observation"].fill_(len(x))
+    vecnorm.freeze()
+
+
+def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int):
+    """Maximize log pi(a_demo | s_demo) over minibatches; yields (epoch, mean NLL, mean |mode - a_demo|) per epoch."""
+    low, high = action_bounds(action.shape[1])
+    a = torch.as_tensor(action, dtype=torch.float32)
+    a = torch.minimum(torch.maximum(a, low + BOUND_MARGIN), high - BOUND_MARGIN)
+    gen = torch.Generator().manual_seed(seed)
+    optim = torch.optim.Adam(actor.parameters(), lr=lr)
+    for epoch in range(epochs):
+        nll_sum, err_sum, n = 0.0, 0.0, 0
+        for idx in torch.randperm(len(a), generator=gen).split(batch):
+            td = TensorDict(observation=obs_norm[idx], batch_size=[len(idx)])
+            dist = actor.get_dist(td)
+            nll = -dist.log_prob(a[idx]).mean()
+            optim.zero_grad()
+            nll.backward()
+            optim.step()
+            with torch.no_grad():
+                err = (dist.deterministic_sample - a[idx]).abs().mean()
+            nll_sum += float(nll.detach()) * len(idx)
+            err_sum += float(err) * len(idx)
+            n += len(idx)
+        yield epoch, nll_sum / n, err_sum / n

@@ -1,0 +1,59 @@
+"""PPO's learner (ppo_mujoco's pieces): a value network, GAE and ClipPPOLoss over each collected batch."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from tensordict import TensorDict
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value import GAE
+
+from nasra.config import PPOConfig
+from nasra.rl.models import make_critic
+
+LOSS_STATS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "kl_approx", "clip_fraction", "ESS")
+
+
+class PPOLearner:
+    collector_kwargs: dict[str, Any] = {}
+
+    def __init__(self, hp: PPOConfig, actor, obs_dim: int, example: TensorDict):
+        self.hp = hp
+        self.critic = make_critic(obs_dim, hp.hidden)
+        with torch.no_grad():
+            self.critic(example)
+        self.advantage = GAE(gamma=hp.gamma, lmbda=hp.lmbda, value_network=self.critic, average_gae=False)
+        self.loss_fn = ClipPPOLoss(actor, self.critic, clip_epsilon=hp.clip_epsilon, entropy_coeff=hp.entropy_coeff,
+                                   critic_coeff=hp.critic_coeff, loss_critic_type="smooth_l1", normalize_advantage=True)  # fmt: skip
+        self.optim = torch.optim.Adam(self.loss_fn.parameters(), lr=hp.lr)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"critic": self.critic.state_dict(), "optim": self.optim.state_dict()}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.critic.load_state_dict(state["critic"])
+        self.optim.load_state_dict(state["optim"])
+
+    def update(self, data: TensorDict, critic_only: bool = False) -> dict[str, float]:
+        """GAE on the batch, then `epochs` passes of minibatch clipped-surrogate steps (critic_only: value loss only)."""
+        hp = self.hp
+        with torch.no_grad():
+            self.advantage(data)
+        flat = data.reshape(-1)
+        sums: dict[str, float] = {}
+        count = 0
+        for _ in range(hp.epochs):
+            for idx in torch.randperm(flat.numel()).split(hp.minibatch_size):
+                out = self.loss_fn(flat[idx])
+                loss = out["loss_critic"] if critic_only else out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+                self.optim.zero_grad()
+                loss.backward()
+                grad_norm = torch.nn.utils.clip_grad_norm_(self.loss_fn.parameters(), hp.max_grad_norm)
+                self.optim.step()
+                count += 1
+                for k in LOSS_STATS:
+                    if k in out.keys():
+                        sums[k] = sums.get(k, 0.0) + float(out[k].detach().mean())
+                sums["grad_norm"] = sums.get("grad_norm", 0.0) + float(grad_norm)
+        return {f"loss/{k}": v / count for k, v in sums.items()}

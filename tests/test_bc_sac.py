@@ -1,0 +1,154 @@
+"""Sample-efficiency variants: the coupled expert's demonstrations, behaviour cloning, DAgger recording,
+SAC's target networks and entropy tuning, and the smoke runs of ppo_bc and sac through the CLI."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+from tensordict import TensorDict
+
+from nasra.cli import main
+from nasra.config import SACConfig
+from nasra.control import make_controller
+from nasra.control.baselines import RandomPolicy
+from nasra.rl import checkpoint
+from nasra.rl.bc import clone
+from nasra.rl.demos import load_demos, make_expert, rollout
+from nasra.rl.models import make_actor
+from nasra.rl.policy import PPOController
+from nasra.rl.sac import SACLearner
+from nasra.rollout import run_episode
+from nasra.task.assembly import AssemblyTask
+
+SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
+
+
+def _expert(cfg_factory, *overrides: str):
+    cfg = cfg_factory("demos", ["demos.episodes=1", *overrides])
+    return AssemblyTask(cfg), make_expert(cfg)
+
+
+@pytest.mark.parametrize("expert", ["reactive", "planner"])
+def test_expert_seats_a_part_open_and_soft_on_approach_jammed_while_holding(cfg_factory, expert):
+    task, ex = _expert(cfg_factory, f"demos.expert={expert}")
+    held_alpha: list[float] = []
+    obs, info = task.reset(2_000_002)
+    ex.reset(task, obs)
+    labels = []
+    term = trunc = False
+    while not (term or trunc):
+        a = ex.action(obs, info)
+        labels.append(a)
+        obs, _, term, trunc, info = task.step(ex.execute(a))
+        if info["held"]:
+            held_alpha.append(info["stiffness"])
+    labels_arr = np.asarray(labels)
+    assert info["is_success"]
+    assert labels_arr[0, 6] == 0.0  # approach: open, so alpha (= closure) is 0
+    assert len(held_alpha) > 10 and np.median(held_alpha) == 1.0  # jammed while it holds the part
+    assert np.abs(labels_arr[:, :6]).max() <= 1.0
+
+
+def test_reactive_labels_are_a_function_of_the_observation(cfg_factory):
+    """What makes it clonable: a fresh reactive expert (other episode, no history) labels a recorded
+    observation exactly as the one that produced it; the planner's hidden state makes its labels differ."""
+    for expert, same in (("reactive", True), ("planner", False)):
+        task, ex = _expert(cfg_factory, f"demos.expert={expert}")
+        obs, act, _ = rollout(task, ex, 2_000_001)
+        _, fresh = _expert(cfg_factory, f"demos.expert={expert}")
+        fresh.reset(task, task.reset(2_000_002)[0])  # a different episode's start; the same model sizes
+        relabel = np.asarray([fresh.action(o, {}) for o in obs[::5]])
+        assert np.allclose(relabel, act[::5], atol=1e-6) == same, expert
+
+
+def test_cloning_fits_demos_and_beats_random(cfg_factory):
+    task, expert = _expert(cfg_factory)
+    seeds = [2_000_000 + i for i in range(12)]
+    obs, act = zip(*[rollout(task, expert, s)[:2] for s in seeds], strict=True)
+    obs_np, act_np = np.concatenate(obs), np.concatenate(act)
+    loc, scale = obs_np.mean(0), obs_np.std(0) + 1e-3
+    torch.manual_seed(0)
+    actor = make_actor(60, 7, [128, 128], -0.5)
+    obs_norm = torch.as_tensor((obs_np - loc) / scale)
+    log = list(clone(actor, obs_norm, act_np, epochs=40, lr=1e-3, batch=256, seed=0))
+    assert log[-1][1] < log[0][1] - 3.0  # the imitation NLL falls
+    assert log[-1][2] < 0.5 * log[0][2]  # and the mode moves onto the labels
+    state = {"actor": actor.state_dict(), "obs_loc": torch.as_tensor(loc), "obs_scale": torch.as_tensor(scale), "obs_dim": 60,
+             "act_dim": 7, "hidden": [128, 128], "init_log_std": -0.5, "joint_speed_scale": 0.5}  # fmt: skip
+    cloned = PPOController.from_state(state)
+    rnd = RandomPolicy(seed=0)
+    progress = {"clone": [], "random": []}
+    for seed in seeds[:3]:
+        for name, ctrl in (("clone", cloned), ("random", rnd)):
+            task_terms: list[float] = []
+            run_episode(task, ctrl, seed, on_step=lambda t, info, acc=task_terms: acc.append(info["reward_task"]))
+            progress[name].append(max(task_terms))  # closest the staged distance (tool to part, part to seat) came
+    assert np.mean(progress["clone"]) > np.mean(progress["random"]) + 0.05, progress
+
+
+def _batch(n: int) -> TensorDict:
+    z = lambda: torch.zeros(n, 1, dtype=torch.bool)  # noqa: E731
+    nxt = TensorDict({"observation": torch.randn(n, 60), "reward": torch.randn(n, 1), "done": z(), "terminated": z(), "truncated": z()}, [n])
+    return TensorDict({"observation": torch.randn(n, 60), "action": torch.rand(n, 7) * 2 - 1, "next": nxt, "done": z(), "terminated": z()}, [n])
+
+
+class _FrozenNorm:
+    frozen = True
+
+
+def test_sac_soft_target_update_and_entropy_tuning():
+    torch.manual_seed(0)
+    hp = SACConfig(total_frames=10_000, init_random_frames=0, buffer_size=4096, batch_size=64, updates_per_frame=1 / 64, tau=0.05, alpha_init=1.0)
+    actor = make_actor(60, 7, [32, 32], -0.5, state_scale=True)
+    learner = SACLearner(hp, actor, 60, 7, TensorDict(observation=torch.randn(2, 60), batch_size=[2]), _FrozenNorm())
+    def leaves(name: str) -> list[torch.Tensor]:
+        return [t.detach().clone() for t in getattr(learner.loss_fn, name).values(True, True)]
+
+    before = leaves("target_qvalue_network_params")
+    assert all(torch.equal(t, o) for t, o in zip(before, leaves("qvalue_network_params"), strict=True))  # targets start as copies
+    learner.update(_batch(64))  # exactly one gradient step
+    after, online = leaves("target_qvalue_network_params"), leaves("qvalue_network_params")
+    for t_new, t_old, o in zip(after, before, online, strict=True):
+        assert torch.allclose(t_new, (1 - hp.tau) * t_old + hp.tau * o, atol=1e-6)  # theta' <- (1 - tau) theta' + tau theta
+    assert any(not torch.equal(t_new, t_old) for t_new, t_old in zip(after, before, strict=True))
+    alpha0 = float(learner.loss_fn.log_alpha.detach().exp())
+    for _ in range(30):
+        learner.update(_batch(64))
+    # a fresh policy's entropy is far above the target -|A| = -7: the temperature must fall
+    assert float(learner.loss_fn.log_alpha.detach().exp()) < alpha0
+
+
+def _cli(tmp: Path, *args: str) -> None:
+    main([*args, f"logger.tracking_uri=sqlite:///{tmp / 'mlflow.db'}"])
+
+
+def test_demos_bc_dagger_and_sac_smoke_runs_end_to_end(tmp_path):
+    demos = tmp_path / "demos"
+    _cli(tmp_path, "demos", "demos.episodes=3", "demos.workers=1", "demos.keep_failed=true", "debug=smoke", f"hydra.run.dir={demos}")
+    obs, act, metas = load_demos([str(demos)])
+    assert obs.shape[1] == 60 and act.shape == (len(obs), 7) and metas[0]["episodes"] == 3
+    bc = tmp_path / "bc"
+    _cli(tmp_path, "train", "controller=ppo_bc", *SMOKE, f"controller.hparams.demos=[{demos}]", "controller.hparams.bc_epochs=2",
+         f"hydra.run.dir={bc}")  # fmt: skip
+    state = checkpoint.load(bc / "checkpoints" / checkpoint.FINAL)
+    assert state["frames"] == 2048 and state["algorithm"] == "ppo"
+    dagger = tmp_path / "dagger"  # the cloned policy acts in the expert's shadow
+    _cli(tmp_path, "demos", "demos.episodes=2", "demos.workers=1", "demos.keep_failed=true", "demos.beta=0.0", f"demos.learner={bc}",
+         "debug=smoke", f"hydra.run.dir={dagger}")  # fmt: skip
+    assert load_demos([str(demos), str(dagger)])[0].shape[0] > obs.shape[0]
+    sac = tmp_path / "sac"
+    _cli(tmp_path, "train", "controller=sac", *SMOKE, f"hydra.run.dir={sac}")
+    state = checkpoint.load(sac / "checkpoints" / checkpoint.FINAL)
+    assert state["algorithm"] == "sac" and state["state_scale"] and state["sac_frames"] == 2048
+    ev = tmp_path / "ev"
+    _cli(tmp_path, "eval", "controller=sac", f"controller.checkpoint={sac}", "eval.trials=2", "eval.workers=1", "cell.horizon_s=1.0", f"hydra.run.dir={ev}")
+    assert list(pd.read_parquet(ev / "trials.parquet")["controller"]) == ["sac", "sac"]
+
+
+def test_planner_expert_refuses_a_torque_controller(cfg_factory):
+    cfg = cfg_factory("demos", ["controller=impedance_soft", "demos.expert=planner"])
+    with pytest.raises(ValueError, match="pid_rigid"):
+        make_expert(cfg)
+    assert make_controller(cfg_factory("demos")).name == "pid_rigid"

@@ -1,0 +1,198 @@
+"""perception=pointcloud: back-projection, segmentation and pose estimates on rendered frames, the
+in-hand fit, the tracker's occlusion rules, headless-GL errors and an eval through the CLI."""
+
+import ctypes.util
+import importlib.util
+import os
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pandas as pd
+import pytest
+
+from nasra.cli import UserError, main
+from nasra.config import ConfigError
+from nasra.evaluate import TRIALS_FILE
+from nasra.perception import camera as camera_mod
+from nasra.perception.camera import DepthSegCamera, backproject
+from nasra.perception.pointcloud import Estimate, PartTracker, fit_held_xy
+from nasra.task.assembly import AssemblyTask
+
+POINTCLOUD = ["perception=pointcloud"]
+
+
+def _quat(axis: str, angle: float) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(q, np.eye(3)["xyz".index(axis)], angle)
+    return q
+
+
+def test_backprojection_recovers_a_known_box():
+    centre, half = np.array([0.08, -0.05, 0.03]), np.array([0.04, 0.025, 0.03])
+    spec = mujoco.MjSpec()
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 320, 240
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.01])
+    spec.worldbody.add_geom(name="box", type=mujoco.mjtGeom.mjGEOM_BOX, size=half.tolist(), pos=centre.tolist())
+    cam_q = np.zeros(4)  # yawed 30 deg and tilted 10 deg: the extrinsics matter, not only the intrinsics
+    mujoco.mju_mulQuat(cam_q, _quat("z", np.deg2rad(30)), _quat("x", np.deg2rad(10)))
+    spec.worldbody.add_camera(name="cam", pos=[0.0, -0.2, 0.9], quat=cam_q.tolist(), fovy=50)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    cam = DepthSegCamera("cam", 320, 240)
+    cam.bind(model)
+    depth, geom = cam.render(data)
+    cam_pos, cam_mat = data.cam_xpos[0], data.cam_xmat[0].reshape(3, 3)
+    box = geom == model.geom("box").id
+    pts = backproject(depth[box], cam.rays[box], cam_pos, cam_mat)
+    top_z = centre[2] + half[2]
+    top = pts[pts[:, 2] > top_z - 0.002]
+    assert len(top) > 100
+    assert np.abs(top[:, 2] - top_z).max() < 0.002
+    assert np.linalg.norm(top[:, :2].mean(axis=0) - centre[:2]) < 0.003  # the whole top face is in view
+    assert np.all(np.abs(top[:, :2] - centre[:2]) <= half[:2] + 0.003)
+    floor = (geom == 0) & np.isfinite(depth)
+    assert np.abs(backproject(depth[floor], cam.rays[floor], cam_pos, cam_mat)[:, 2]).max() < 0.002
+    cam.close()
+
+
+@pytest.fixture
+def pointcloud_task(cfg_factory):
+    task = AssemblyTask(cfg_factory("sim", POINTCLOUD))
+    yield task
+    task.perception.frames.camera.close()
+
+
+def test_pose_estimate_on_rendered_scenes(pointcloud_task):
+    task, s = pointcloud_task, pointcloud_task.layout.slices()
+    seen = set()
+    for seed in range(6):
+        obs, _ = task.reset(seed)
+        seen.add(task.cell.part.name)
+        true = task.data.xpos[task.ids.part_body]
+        est = obs[s["part_pos"]]
+        assert np.linalg.norm(est[:2] - true[:2]) < 0.003, (task.cell.part.name, est - true)
+        assert abs(est[2] - true[2]) < 0.003
+        assert task.perception.last is not None and task.perception.last.axis[2] > 0.9  # upright part
+    assert seen == {"gear", "shaft", "housing"}
+
+
+def test_obs_other_than_the_part_pose_is_the_state_obs(cfg_factory, pointcloud_task):
+    """Same noise streams for every other sensor: a pointcloud trial pairs with its state trial."""
+    state = AssemblyTask(cfg_factory("sim", []))
+    assert state.perception is None
+    s = state.layout.slices()
+    a, _ = state.reset(4)
+    b, _ = pointcloud_task.reset(4)
+    for k in ("q", "qd", "f_ext", "tactile", "tcp_pos", "target_pos", "part_extent"):
+        np.testing.assert_array_equal(a[s[k]], b[s[k]])
+    assert not np.array_equal(a[s["part_pos"]], b[s["part_pos"]])
+
+
+def test_in_hand_fit_recovers_an_offset_prior(pointcloud_task):
+    task = pointcloud_task
+    task.reset(1)
+    per, true = task.perception, task.data.xpos[task.ids.part_body].copy()
+    frame = per.frames.make(task.data)
+    prior = true + [0.008, -0.006, 0.0]
+    xy = fit_held_xy(frame, prior, per.radius, per.height)
+    assert xy is not None and np.linalg.norm(xy - true[:2]) < 0.002
+
+
+def test_tracker_rules():
+    tr = PartTracker(visible_frac=0.8, gain=0.5)
+    tcp = np.array([0.0, 0.0, 0.3])
+
+    def est(x, n):
+        return Estimate(np.array([x, 0.0, 0.0]), 0.0, np.array([0.0, 0.0, 1.0]), n)
+
+    assert tr.update(est(0.1, 100), tcp, held=False)[0][0] == 0.1
+    assert tr.update(est(0.2, 50), tcp, held=False)[0][0] == 0.1  # half hidden: keep the last estimate
+    assert tr.update(est(0.12, 90), tcp, held=False)[0][0] == 0.12
+    assert tr.update(None, tcp, held=True)[0][0] == 0.12  # grasped: carried with the tool from here
+    moved = tcp + [0.05, 0.0, 0.1]
+    np.testing.assert_allclose(tr.update(None, moved, held=True)[0], [0.17, 0.0, 0.1])
+    tr.correct_xy(np.array([0.19, 0.0]), moved)
+    np.testing.assert_allclose(tr.pos[:2], [0.18, 0.0])
+
+
+def test_occlusion_loses_rectangles_and_the_estimate_survives(cfg_factory):
+    task = AssemblyTask(cfg_factory("sim", [*POINTCLOUD, "noise.occlusion=1.0"]))
+    obs, _ = task.reset(0)
+    assert np.isfinite(obs).all()
+    frame = task.perception.frames.make(task.data)
+    assert 0.05 < frame.lost.mean() < 0.3 and not frame.part[frame.lost].any()
+    task.perception.frames.camera.close()
+
+
+def test_missing_gl_context_is_one_clear_error(monkeypatch):
+    def no_gl(*_):
+        raise RuntimeError("eglInitialize failed")
+
+    monkeypatch.setattr(camera_mod.mujoco, "GLContext", no_gl)
+    with pytest.raises(UserError, match="libegl1 libegl-mesa0 libgl1-mesa-dri"):
+        camera_mod.gl_context(64, 48)
+
+
+@pytest.mark.skipif(ctypes.util.find_library("OSMesa") is not None, reason="OSMesa is installed here")
+def test_missing_gl_library_names_the_packages():
+    env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}  # mujoco set it for EGL in this process
+    env["MUJOCO_GL"] = "osmesa"
+    out = subprocess.run([sys.executable, "-c", "import nasra"], env=env, capture_output=True, text=True)
+    assert out.returncode != 0 and "libosmesa6" in out.stderr.strip().splitlines()[-1]
+
+
+def test_bad_perception_settings_are_config_errors(cfg_factory):
+    with pytest.raises(ConfigError, match="pointcloud"):
+        cfg_factory("sim", ["perception.kind=lidar"])
+    with pytest.raises(ConfigError, match="noise.occlusion"):
+        cfg_factory("sim", [*POINTCLOUD, "noise.occlusion=1.5"])
+
+
+def test_eval_pid_rigid_with_pointcloud_runs(tmp_path):
+    run_dir = tmp_path / "pc"
+    main(["eval", "controller=pid_rigid", *POINTCLOUD, "eval.trials=2", "eval.workers=1", "cell.horizon_s=0.8",
+          f"hydra.run.dir={run_dir}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
+    df = pd.read_parquet(run_dir / TRIALS_FILE)
+    assert list(df["trial"]) == [0, 1] and (df["steps"] == 20).all() and np.isfinite(df["return"]).all()
+
+
+needs_torchvision = pytest.mark.skipif(importlib.util.find_spec("torchvision") is None, reason="needs nasra[vision] (torchvision)")
+
+
+@needs_torchvision
+def test_resnet50_latent_of_a_rendered_frame_and_local_weights(cfg_factory, tmp_path):
+    import torch
+
+    from nasra.perception.encoders import ResNet50Encoder, import_torchvision
+
+    task = AssemblyTask(cfg_factory("sim", ["perception=resnet50", "perception.pretrained=false"]))
+    obs, _ = task.reset(0)
+    s = task.layout.slices()
+    assert obs.shape == (task.layout.dim,) and s["latent"].stop - s["latent"].start == 2048
+    latent = obs[s["latent"]]
+    assert np.isfinite(latent).all() and latent.std() > 0
+    assert not obs[s["part_pos"]].any()  # no privileged pose with an image latent
+    # a local state dict (torchvision's format) loads: the same seeded weights give the same latent
+    torch.manual_seed(0)
+    path = tmp_path / "resnet50.pth"
+    torch.save(import_torchvision().models.resnet50(weights=None).state_dict(), path)
+    enc = ResNet50Encoder(weights=str(path), pretrained=True)
+    assert enc.source == str(path)
+    rgb, depth = task.perception.camera.render_rgbd(task.data)
+    np.testing.assert_allclose(enc.encode(rgb, depth), task.perception.encoder.encode(rgb, depth), rtol=1e-4, atol=1e-4)
+
+
+@needs_torchvision
+def test_missing_resnet50_weights_are_one_clear_error(tmp_path, monkeypatch, capsys):
+    from nasra.perception.encoders import ResNet50Encoder
+
+    monkeypatch.setenv("TORCH_HOME", str(tmp_path))  # an empty torch hub cache
+    with pytest.raises(UserError, match="perception.pretrained=false"):
+        ResNet50Encoder(pretrained=True)
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "perception=resnet50", f"perception.weights={tmp_path / 'nope.pth'}", "eval.trials=1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exc.value.code == 2 and len(err) == 1 and "perception.weights: no such file" in err[0]
