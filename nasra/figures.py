@@ -66,10 +66,13 @@ def figure2(
     plt.close(fig)
 
 
-def alpha_episode(path: Path, traces: dict[str, dict], labels: dict[str, str], f_limit: float, note: str = "") -> None:
-    """Stiffness alpha (top) and filtered collision force (bottom) over one episode per controller, NASRA's
-    task phases shaded. traces: controller -> {"t", "alpha", "force", "phase", "part", "seed", "success"}."""
-    fig, axes = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True, constrained_layout=True)
+def alpha_episode(path: Path, traces: dict[str, dict], labels: dict[str, str], f_limit: float, note: str = "",
+                  extras: tuple[str, ...] = ()) -> None:  # fmt: skip
+    """Stiffness alpha (top: Table 1's controllers; middle, when present: the extra rows) and filtered
+    collision force (bottom) over one episode per controller, NASRA's task phases shaded.
+    traces: controller -> {"t", "alpha", "force", "phase", "part", "seed", "success"}."""
+    has_extras = any(c in extras for c in traces)
+    fig, axes = plt.subplots(3 if has_extras else 2, 1, figsize=(10, 7.5 if has_extras else 5.5), sharex=True, constrained_layout=True)
     ref = traces.get("ppo") or next(iter(traces.values()))
     t, phases = np.asarray(ref["t"]), list(ref["phase"])
     i = 0
@@ -84,13 +87,15 @@ def alpha_episode(path: Path, traces: dict[str, dict], labels: dict[str, str], f
     for ctrl, tr in traces.items():
         outcome = "seated" if tr["success"] else "not seated"
         lbl = f"{labels.get(ctrl, ctrl)} ({outcome})"
-        axes[0].step(tr["t"], tr["alpha"], where="post", color=color(ctrl), lw=2 if ctrl == "ppo" else 1.2, label=lbl)
-        axes[1].plot(tr["t"], tr["force"], color=color(ctrl), lw=1.2)
-    axes[0].set_ylim(-0.05, 1.15)
-    axes[0].set_ylabel("stiffness α")
-    axes[1].axhline(f_limit, color="k", ls="--", lw=0.8, label=f"F_limit = {f_limit:g} N")
-    axes[1].set_ylabel("collision force F_col (N)")
-    axes[1].set_xlabel("time (s)")
+        ax = axes[1] if has_extras and ctrl in extras else axes[0]
+        ax.step(tr["t"], tr["alpha"], where="post", color=color(ctrl), lw=2 if ctrl == "ppo" else 1.2, label=lbl)
+        axes[-1].plot(tr["t"], tr["force"], color=color(ctrl), lw=1.2)
+    for ax in axes[:-1]:
+        ax.set_ylim(-0.05, 1.15)
+        ax.set_ylabel("stiffness α")
+    axes[-1].axhline(f_limit, color="k", ls="--", lw=0.8, label=f"F_limit = {f_limit:g} N")
+    axes[-1].set_ylabel("collision force F_col (N)")
+    axes[-1].set_xlabel("time (s)")
     for ax in axes:
         ax.legend(fontsize=8, loc="upper right")
     part, seed = ref["part"], ref["seed"]
@@ -148,8 +153,8 @@ def sample_efficiency(path: Path, curves: list, finals: dict[str, float], labels
     axes[0].set_xlabel("environment steps (demonstrations included)")
     axes[1].set_xlabel("wall-clock minutes on this machine (demonstrations included)")
     axes[0].set_ylabel("success on seen parts (%)")
-    axes[0].legend(fontsize=8, loc="upper left")
-    fig.suptitle("Sample efficiency: lines = in-training deterministic eval (20 fixed trials), stars = 500-trial eval of the final policy"
+    axes[0].legend(fontsize=8, loc="center right")
+    fig.suptitle("Sample efficiency: lines = in-training deterministic eval (20 fixed trials; a warm start's first point is the clone), stars = 500-trial eval of the final policy"
                  + (f"\n{note}" if note else ""), fontsize=9)  # fmt: skip
     fig.savefig(path, dpi=130)
     plt.close(fig)

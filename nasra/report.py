@@ -324,7 +324,7 @@ def make_figures(stage: Path, inputs: Inputs, rows: list[dict], cfg: NasraConfig
             except Exception as e:  # noqa: BLE001 - a controller that cannot be rebuilt here is left out, with the reason
                 notes.append(f"alpha figure: could not roll out {label(c)} from run {run.run_id}'s config ({type(e).__name__}: {e})")
         if OURS in traces:
-            figures.alpha_episode(stage / "alpha_episode.png", traces, LABELS, cfg.cell.f_limit_n, note)
+            figures.alpha_episode(stage / "alpha_episode.png", traces, LABELS, cfg.cell.f_limit_n, note, tuple(cfg.report.extras))
         else:
             notes.append(f"alpha figure: skipped, {label(OURS)} could not be rolled out")
     return notes

@@ -6,7 +6,9 @@ defaults:
 name: ppo_bc
 hparams:
   init: bc                  # clone the actor on controller.hparams.demos (empty: the latest runs/demos/*)
-  total_frames: 300000      # PPO fine-tuning frames after cloning (0: the cloned policy alone); with ~0.3 M demo steps, < 1 M in all
+  total_frames: 600000      # PPO fine-tuning frames after cloning (0: the cloned policy alone); with ~0.29 M demo steps, < 1 M in all
   critic_warmup_iters: 10   # PPO iterations that fit only the critic, so the first policy steps use a sensible value
   init_log_std: -1.5        # before cloning (cloning fits the scale)
-  lr: 1.0e-4                # fine-tuning: smaller steps than from scratch
+  lr: 2.0e-5                # fine-tuning: small steps (lr 1e-4 with 5 epochs: approx. KL ~1-2 per batch, the clone's 48 % fell to 30 %)
+  epochs: 3                 # passes over each batch (fewer than from scratch, for the same reason)
+  eval_every_frames: 100000 # deterministic evaluation (and policy snapshot) period
