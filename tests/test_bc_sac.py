@@ -152,3 +152,17 @@ def test_planner_expert_refuses_a_torque_controller(cfg_factory):
     with pytest.raises(ValueError, match="pid_rigid"):
         make_expert(cfg)
     assert make_controller(cfg_factory("demos")).name == "pid_rigid"
+
+
+@pytest.mark.parametrize("name", ["ppo", "bc_dagger", "ppo_bc", "sac"])
+def test_each_learned_controller_defaults_to_its_own_shipped_policy(cfg_factory, monkeypatch, tmp_path, capsys, name):
+    """No local training runs: `nasra eval controller=<name>` loads reports/policy/<name>.pt (policy.pt for
+    NASRA), never another controller's policy; the SAC file has SAC's state-dependent scale."""
+    import nasra.rl.policy as policy
+
+    monkeypatch.setattr(policy, "TRAIN_RUNS", tmp_path / "no_runs")
+    ctrl = make_controller(cfg_factory("eval", [f"controller={name}"]))
+    assert ctrl.name == name
+    assert f"nasra: {name} checkpoint {policy.shipped_policy(name)}" in capsys.readouterr().out
+    state = checkpoint.load(policy.shipped_policy(name))
+    assert bool(state.get("state_scale", False)) == (name == "sac")

@@ -14,7 +14,7 @@ def make_controller(cfg: NasraConfig):
     spec = dict(cfg.controller or {})
     if "_target_" not in spec:
         raise ConfigError(f"controller '{spec.get('name', '?')}' is not runnable here (no _target_ in its config)")
-    name = spec.pop("name", spec["_target_"].rsplit(".", 1)[-1])
+    name = spec.setdefault("name", spec["_target_"].rsplit(".", 1)[-1])  # passed on: a learned policy finds its checkpoint by it
     spec.pop("hparams", None)  # training hyperparameters (nasra train); `debug=smoke` adds them to any controller
     try:
         controller = instantiate(spec, _convert_="all")
