@@ -1,10 +1,12 @@
-"""Demonstrations for the warm start: a scripted baseline re-expressed in the policy's own action space.
+"""Demonstrations for the warm start, recorded in the policy's own action space.
 
-`CoupledExpert` wraps PID-Rigid (its joint-velocity commands are what the policy outputs) and turns each
-command into the 7-D action [joint velocities / (speed limit * joint_speed_scale), alpha]: under the paper
-coupling the closure *is* alpha, so the expert's closure becomes its alpha (open and compliant on approach,
-closed and jammed while holding). The action is executed through task.command_from_action exactly as the
-policy's would be, so a demonstration is something the policy can reproduce, clipping included.
+Two demonstrators share `ActionSpaceExpert`: each labels a step with the 7-D action [joint velocities /
+(speed limit * joint_speed_scale), alpha] and executes it through task.command_from_action exactly as the
+policy's action would be, so a demonstration is something the policy can reproduce, clipping included.
+Under the paper coupling the closure *is* alpha (open and compliant on approach, closed and jammed while
+holding).
+- `demos.expert=reactive` (the default, nasra.rl.reactive.ReactiveExpert): phases read off the observation.
+- `demos.expert=planner` (`CoupledExpert`): PID-Rigid's planner and joint PID, its closure as alpha.
 
 `record` rolls the expert out (optionally in shadow mode beside a learner, DAgger-style: the learner acts
 with probability 1 - beta, the expert's label is stored either way) and keeps successful episodes.
@@ -31,28 +33,25 @@ DEMOS_FILE = "demos.npz"
 DEMOS_DIR = Path("runs") / "demos"
 
 
-class CoupledExpert:
-    def __init__(self, base: PidRigid, joint_speed_scale: float):
-        self.base, self.jss = base, joint_speed_scale
-        self.name = f"{base.name}_coupled"
+class ActionSpaceExpert:
+    """What both demonstrators share: 7-D labels in policy units, executed as the policy's would be."""
+
+    def __init__(self, joint_speed_scale: float):
+        self.jss = joint_speed_scale
 
     def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
         if task.n_action != 7:
             raise ValueError("demonstrations are recorded for the paper coupling (7-D action)")
         self.task = task
-        self.base.reset(task, obs)
-        lo, hi = task.alpha_range
-        self.alpha_lo, self.alpha_span = lo, max(hi - lo, 1e-9)
+        self.limit = task.servo.speed_limit * self.jss
         self.exec_scale = np.array([self.jss] * N_ARM + [1.0])
 
+    def label(self, qd: np.ndarray, alpha: float) -> np.ndarray:
+        """Joint velocities (rad/s) and alpha in [0, 1] -> the action the actor should output."""
+        return np.concatenate([np.clip(qd / self.limit, -1.0, 1.0), [alpha]])
+
     def action(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        """The expert's label in policy units (what the actor should output)."""
-        cmd = self.base.act(obs, info)
-        assert cmd.qd is not None
-        a = np.empty(7)
-        a[:N_ARM] = np.clip(cmd.qd / (self.task.servo.speed_limit * self.jss), -1.0, 1.0)
-        a[N_ARM] = np.clip((cmd.closure - self.alpha_lo) / self.alpha_span, 0.0, 1.0)
-        return a
+        raise NotImplementedError
 
     def execute(self, action: np.ndarray):
         return self.task.command_from_action(action * self.exec_scale)
@@ -61,7 +60,27 @@ class CoupledExpert:
         return self.execute(self.action(obs, info))
 
 
-def rollout(task: AssemblyTask, expert, seed: int, learner=None, beta: float = 1.0) -> tuple[np.ndarray, np.ndarray, bool]:
+class CoupledExpert(ActionSpaceExpert):
+    """PID-Rigid (its joint-velocity commands are what the policy outputs) with its closure as alpha."""
+
+    def __init__(self, base: PidRigid, joint_speed_scale: float):
+        super().__init__(joint_speed_scale)
+        self.base = base
+        self.name = f"{base.name}_coupled"
+
+    def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
+        super().reset(task, obs)
+        self.base.reset(task, obs)
+        lo, hi = task.alpha_range
+        self.alpha_lo, self.alpha_span = lo, max(hi - lo, 1e-9)
+
+    def action(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        cmd = self.base.act(obs, info)
+        assert cmd.qd is not None
+        return self.label(cmd.qd, float(np.clip((cmd.closure - self.alpha_lo) / self.alpha_span, 0.0, 1.0)))
+
+
+def rollout(task: AssemblyTask, expert: ActionSpaceExpert, seed: int, learner=None, beta: float = 1.0) -> tuple[np.ndarray, np.ndarray, bool]:
     """One episode; returns (observations, expert labels, success). With a learner, the executed action
     is the learner's with probability 1 - beta at each step (seeded by the trial), the label always the expert's."""
     obs, info = task.reset(seed)
@@ -80,7 +99,7 @@ def rollout(task: AssemblyTask, expert, seed: int, learner=None, beta: float = 1
     return np.asarray(observations, dtype=np.float32), np.asarray(labels, dtype=np.float32), bool(info["is_success"])
 
 
-def make_expert(cfg: NasraConfig):
+def make_expert(cfg: NasraConfig) -> ActionSpaceExpert:
     """demos.expert=reactive (observation-only phases, nasra.rl.reactive) or planner (PID-Rigid's planner)."""
     from nasra.control import make_controller
     from nasra.rl.reactive import ReactiveExpert
@@ -112,7 +131,7 @@ def _init_worker(cfg: NasraConfig) -> None:
 
 def _run(seed: int) -> tuple[int, np.ndarray, np.ndarray, bool]:
     w = _worker
-    obs, act, ok = rollout(w["task"], w["expert"], seed, w["learner"], w["cfg"].demos.beta if w["learner"] else 1.0)
+    obs, act, ok = rollout(w["task"], w["expert"], seed, w["learner"], w["cfg"].demos.beta)  # beta only matters with a learner
     return seed, obs, act, ok
 
 

@@ -24,8 +24,9 @@ import numpy as np
 
 from nasra import names
 from nasra.control.ik import ArmKinematics, orientation_error, tool_down, tool_yaw
+from nasra.rl.demos import ActionSpaceExpert
 from nasra.sim.gripper import grasp_tcp_z
-from nasra.task.assembly import N_ARM, AssemblyTask
+from nasra.task.assembly import AssemblyTask
 
 
 @dataclass
@@ -54,19 +55,17 @@ class ReactiveParams:
     damping: float = 0.05  # DLS lambda of the Jacobian inverse
 
 
-class ReactiveExpert:
+class ReactiveExpert(ActionSpaceExpert):
     name = "reactive"
 
     def __init__(self, joint_speed_scale: float, params: ReactiveParams | None = None):
-        self.jss, self.p = joint_speed_scale, params or ReactiveParams()
+        super().__init__(joint_speed_scale)
+        self.p = params or ReactiveParams()
 
     def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
-        if task.n_action != 7:
-            raise ValueError("the reactive expert acts in the paper coupling's 7-D action space")
-        self.task, self.s = task, task.layout.slices()
+        super().reset(task, obs)
+        self.s = task.layout.slices()
         self.kin = ArmKinematics(task.model)
-        self.limit = task.servo.speed_limit * self.jss
-        self.exec_scale = np.array([self.jss] * N_ARM + [1.0])
         self.dt = task.control_dt
         self.n_seg = len(task.cfg.gripper.link_lengths)
 
@@ -129,10 +128,4 @@ class ReactiveExpert:
         w = p.rot_gain * orientation_error(rot, tool_down(tool_yaw(rot)))
         j = self.kin.jacobian()
         qd = j.T @ np.linalg.solve(j @ j.T + p.damping**2 * np.eye(6), np.concatenate([v, w]))
-        return np.concatenate([np.clip(qd / self.limit, -1.0, 1.0), [alpha]])
-
-    def execute(self, action: np.ndarray):
-        return self.task.command_from_action(action * self.exec_scale)
-
-    def act(self, obs: np.ndarray, info: dict):
-        return self.execute(self.action(obs, info))
+        return self.label(qd, alpha)
