@@ -13,7 +13,7 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from nasra.config import NasraConfig
-from nasra.task.assembly import AssemblyTask
+from nasra.task.assembly import AssemblyTask, action_scale
 from nasra.task.assembly import action_dim as cfg_action_dim
 
 INFO_KEYS = ("success", "collision_force", "alpha", "held")
@@ -24,7 +24,7 @@ class BatchedAssemblyEnv(EnvBase):
         super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
         self.cfg = cfg
         self.num_envs = num_envs
-        self.scale = np.array([joint_speed_scale] * 6 + [1.0] * (cfg_action_dim(cfg) - 6))
+        self.scale = action_scale(cfg_action_dim(cfg), joint_speed_scale)
         self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
         task = self.tasks[0]
         obs_dim, act_dim = task.layout.dim, task.n_action

@@ -27,7 +27,7 @@ from tqdm import tqdm
 
 from nasra.config import NasraConfig, default_workers
 from nasra.control.baselines import PidRigid
-from nasra.task.assembly import N_ARM, AssemblyTask
+from nasra.task.assembly import AssemblyTask, action_scale
 
 DEMOS_FILE = "demos.npz"
 DEMOS_DIR = Path("runs") / "demos"
@@ -44,7 +44,7 @@ class ActionSpaceExpert:
             raise ValueError("demonstrations are recorded for the paper coupling (7-D action)")
         self.task = task
         self.limit = task.servo.speed_limit * self.jss
-        self.exec_scale = np.array([self.jss] * N_ARM + [1.0])
+        self.exec_scale = action_scale(7, self.jss)
 
     def label(self, qd: np.ndarray, alpha: float) -> np.ndarray:
         """Joint velocities (rad/s) and alpha in [0, 1] -> the action the actor should output."""

@@ -15,6 +15,7 @@ from nasra.control.hybrid import Command
 from nasra.rl import checkpoint
 from nasra.rl.checkpoint import load as load_checkpoint  # `checkpoint` is also a constructor argument below
 from nasra.rl.models import make_actor
+from nasra.task.assembly import action_scale
 
 SHIPPED = Path(__file__).resolve().parents[2] / "reports" / "policy" / "policy.pt"
 TRAIN_RUNS = Path("runs") / "train"
@@ -98,7 +99,7 @@ class PPOController:
         self.actor.eval()
         self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
         self.obs_dim = state["obs_dim"]
-        self.scale = np.array([state.get("joint_speed_scale", 1.0)] * 6 + [1.0] * (state["act_dim"] - 6))
+        self.scale = action_scale(state["act_dim"], state.get("joint_speed_scale", 1.0))
         self.deterministic = deterministic
 
     def reset(self, task, obs: np.ndarray) -> None:

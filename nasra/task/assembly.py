@@ -47,6 +47,12 @@ def action_dim(cfg: NasraConfig) -> int:
     return 7 if cfg.gripper.coupling == "paper" else 8
 
 
+def action_scale(n_action: int, joint_speed_scale: float) -> np.ndarray:
+    """Policy action -> command_from_action's input: the joint entries times joint_speed_scale (a policy's
+    1.0 is that fraction of the speed limit), the gripper entries unchanged."""
+    return np.array([joint_speed_scale] * N_ARM + [1.0] * (n_action - N_ARM))
+
+
 def obs_layout(cfg: NasraConfig) -> ObsLayout:
     n_tactile = names.N_FINGERS * len(cfg.gripper.link_lengths)
     return ObsLayout(
