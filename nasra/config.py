@@ -16,10 +16,10 @@ from omegaconf import DictConfig, OmegaConf
 
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
-INITS = ("scratch", "bc")
+INITS = ("scratch", "bc", "policy")
 EXPERTS = ("reactive", "planner")
 COLLECTORS = ("local", "ray")
-PERCEPTIONS = ("state", "pointcloud", "resnet50")
+PERCEPTIONS = ("state", "pointcloud", "resnet50", "cnn")
 
 
 class ConfigError(ValueError):
@@ -145,8 +145,8 @@ class NoiseConfig:
     part_pos: float = 0.002  # perceived part position std, m
     part_yaw: float = 0.03  # perceived part yaw std, rad
     target_pos: float = 0.0005  # perceived seat position std, m
-    depth: float = 0.002  # perception=pointcloud: per-pixel depth std of the overhead camera, m
-    occlusion: float = 0.0  # perception=pointcloud: probability per frame that a random rectangle of the depth image is lost
+    depth: float = 0.002  # perception=pointcloud|cnn: per-pixel depth std of the overhead camera, m
+    occlusion: float = 0.0  # perception=pointcloud|cnn: probability per frame that a random rectangle of the depth image is lost
 
 
 @dataclass
@@ -167,7 +167,7 @@ class RewardConfig:
 
 @dataclass
 class PerceptionConfig:
-    kind: str = "state"  # state: noisy true poses; pointcloud: part pose from the overhead depth camera (nasra/perception)
+    kind: str = "state"  # state: noisy true poses; pointcloud: part pose from the overhead depth camera; resnet50 | cnn: an image latent (nasra/perception)
     width: int = 320  # rendered image size, pixels (at most the model's 640x480 offscreen buffer)
     height: int = 240
     weights: str | None = None  # resnet50: a torchvision ResNet-50 state dict; None: the torch hub cache
@@ -251,7 +251,8 @@ class TrainConfig:
     eval_every_frames: int = 200_000
     eval_trials: int = 20
     eval_seed: int = 1_000_000
-    init: str = "scratch"  # scratch (the paper), or bc: behaviour cloning on recorded demos first
+    init: str = "scratch"  # scratch (the paper); bc: behaviour cloning on recorded demos first; policy: start from init_policy
+    init_policy: str | None = None  # policy: a trained policy or checkpoint file (its actor and observation normalization)
     demos: list[str] = field(default_factory=list)  # bc: `nasra demos` run dirs; empty: the latest under runs/demos
     bc_epochs: int = 30  # bc: passes over the demonstrations
     bc_lr: float = 1.0e-3  # bc: Adam learning rate
@@ -385,6 +386,8 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     assert isinstance(hp, PPOConfig | SACConfig)
     _check(hp.init in INITS, "controller.hparams.init", f"unknown init '{hp.init}' (choose from {', '.join(INITS)})")
     _check(hp.total_frames > 0 or hp.init == "bc", "controller.hparams.total_frames", "must be > 0 (0 only with init=bc: cloning alone)")
+    _check(hp.init != "policy" or (hp.init_policy is not None and os.path.isfile(hp.init_policy)), "controller.hparams.init_policy",
+           f"init=policy needs a policy file, got {hp.init_policy}")  # fmt: skip
     positive = ("num_envs", "frames_per_batch") + (("epochs", "minibatch_size") if isinstance(hp, PPOConfig) else ("batch_size", "buffer_size", "updates_per_frame"))
     for k in positive:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
@@ -444,6 +447,7 @@ def validate(c: NasraConfig) -> None:
         _check(p.mass is None or p.mass > 0, f"objects.parts[{i}].mass", "must be > 0")
     _check(c.perception.kind in PERCEPTIONS, "perception.kind", f"unknown perception '{c.perception.kind}' (available: {', '.join(PERCEPTIONS)})")
     _check(0 < c.perception.width <= 640 and 0 < c.perception.height <= 480, "perception.width", "image size within 640x480")
+    _check(c.perception.kind != "cnn" or min(c.perception.width, c.perception.height) >= 36, "perception.width", "the cnn needs images of at least 36x36")
     weights = c.perception.weights
     _check(not (weights and c.perception.pretrained) or os.path.isfile(os.path.expanduser(weights)), "perception.weights", f"no such file: {weights}")
     _check(c.noise.depth >= 0, "noise.depth", "must be >= 0")

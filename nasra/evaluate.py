@@ -124,8 +124,8 @@ def _check_resume(df: pd.DataFrame, cfg: NasraConfig, controller_name: str, path
         )
 
 
-def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> pd.DataFrame:
-    """Run the trials not yet in run_dir/trials.parquet; return the whole table."""
+def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> tuple[pd.DataFrame, Any]:
+    """Run the trials not yet in run_dir/trials.parquet; return the whole table and the controller."""
     run_dir.mkdir(parents=True, exist_ok=True)
     path = run_dir / TRIALS_FILE
     controller = make_controller(cfg)  # fail fast (bad checkpoint, bad kwargs) before starting workers
@@ -165,20 +165,21 @@ def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> pd.Dat
                     raise
     finally:
         bar.close()
-    return pd.DataFrame(rows, columns=COLUMNS).sort_values("trial").reset_index(drop=True)
+    return pd.DataFrame(rows, columns=COLUMNS).sort_values("trial").reset_index(drop=True), controller
 
 
 def main(cfg: NasraConfig, run_dir: Path) -> int:
-    df = run_trials(cfg, run_dir)
+    df, controller = run_trials(cfg, run_dir)
     summary = summarize(df, cfg.cell.f_limit_n)
     name = df["controller"].iloc[0] if len(df) else "?"
     print(format_summary(name, cfg.objects.name, summary))
-    log_eval(cfg, run_dir, name, summary)
+    log_eval(cfg, run_dir, name, summary, getattr(controller, "train_run", None))
     return 0
 
 
-def log_eval(cfg: NasraConfig, run_dir: Path, controller: str, summary: dict[str, float]) -> str:
-    """One MLflow run per eval: params, summary metrics, trials table + resolved config, query tags."""
+def log_eval(cfg: NasraConfig, run_dir: Path, controller: str, summary: dict[str, float], train_run: str | None = None) -> str:
+    """One MLflow run per eval: params, summary metrics, trials table + resolved config, query tags
+    (a learned policy's training run as nasra.train_run, when its checkpoint records one)."""
     import mlflow
 
     from nasra.tracking import experiment_id, git_commit
@@ -192,7 +193,7 @@ def log_eval(cfg: NasraConfig, run_dir: Path, controller: str, summary: dict[str
         "nasra.objects": cfg.objects.name,
         "nasra.git_commit": commit,
         "nasra.run_dir": str(run_dir.resolve()),
-    }
+    } | ({"nasra.train_run": train_run} if train_run else {})
     with mlflow.start_run(experiment_id=experiment_id(cfg.logger), run_name=f"eval-{controller}-{cfg.objects.name}", tags=tags) as run:
         mlflow.log_params(
             {

@@ -174,7 +174,36 @@ def formula_note(f_limit: float) -> str:
     )
 
 
-def write_table1(stage: Path, rows: list[dict], tests: list[dict], cfg: NasraConfig, banner: str) -> None:
+def seeds_section(inputs: Inputs, cfg: NasraConfig) -> list[str]:
+    """NASRA across its training seeds (Figure 2's runs): each seed's policy's own evals, then mean ± std
+    (sample std, ddof 1) over the seeds that have both evals. Table 1's row is the shipped policy alone."""
+    if not inputs.train:
+        return []
+    body, seen, unseen = [], [], []
+    for t in inputs.train:
+        cells = []
+        for objects, acc in (("seen", seen), ("unseen", unseen)):
+            r = inputs.seed_evals.get((objects, t.run_id))
+            if r is None:
+                cells += ["no eval", ""]
+                continue
+            s = summarize(r.trials, cfg.cell.f_limit_n)
+            acc.append((t.run_id, 100.0 * s["success_rate"], s["peak_force_mean_n"]))
+            cells += [f"{100.0 * s['success_rate']:.1f} ({int(s['trials'])})", f"{s['peak_force_mean_n']:.1f}"]
+        body.append([t.seed, f"`{t.run_id}`", *cells])
+    both = [(a, b) for a in seen for b in unseen if a[0] == b[0]]
+    if len(both) >= 2:
+        def ms(x: list[float]) -> str:
+            return f"{np.mean(x):.1f} ± {np.std(x, ddof=1):.1f}"
+
+        body.append([f"mean ± std ({len(both)} seeds)", "", ms([a[1] for a, _ in both]), ms([a[2] for a, _ in both]),
+                     ms([b[1] for _, b in both]), ms([b[2] for _, b in both])])  # fmt: skip
+    header = ["Seed", "Training run", "Seen success % (trials)", "Seen peak N", "Unseen success % (trials)", "Unseen peak N"]
+    return ["", f"## {label(OURS)} across training seeds", "", _md_table(header, body), "",
+            "Each seed's policy evaluated on the same trial seeds (evals tagged `nasra.train_run`); the std is the sample std over seeds."]  # fmt: skip
+
+
+def write_table1(stage: Path, rows: list[dict], tests: list[dict], cfg: NasraConfig, banner: str, inputs: Inputs) -> None:
     f_limit = cfg.cell.f_limit_n
     header = ["Controller", "Success % [95 % CI]", "paper", "Cycle time s [95 % CI]", "paper", "Peak impact N [95 % CI]", "paper",
               "Safety index [95 % CI]", "paper", "N trials"]  # fmt: skip
@@ -214,6 +243,7 @@ def write_table1(stage: Path, rows: list[dict], tests: list[dict], cfg: NasraCon
         ]
         if not all(t["same_parts"] for t in tests):
             md.append("\n**Warning**: some paired seeds drew different parts: the runs were not made with the same eval config.")
+    md += seeds_section(inputs, cfg)
     (stage / "table1.md").write_text("\n".join(md) + "\n")
 
     df = pd.DataFrame(rows)
@@ -458,7 +488,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             shutil.rmtree(stage)
         stage.mkdir(parents=True)
         rows = table1_rows(inputs, cfg)
-        write_table1(stage, rows, paired_tests(inputs, cfg, "seen"), cfg, banner)
+        write_table1(stage, rows, paired_tests(inputs, cfg, "seen"), cfg, banner, inputs)
         urows, present = unseen_rows(inputs, cfg)
         write_unseen(stage, urows, present, paired_tests(inputs, cfg, "unseen"), banner)
         notes = make_figures(stage, inputs, rows, cfg, note)

@@ -60,6 +60,7 @@ class Inputs:
     sweep: str | None = None  # report.sweep, resolved: only runs tagged nasra.sweep = this
     absent_extras: list[tuple[str, str]] = field(default_factory=list)  # (objects, controller) of report.extras with no eval
     curves: list[Any] = field(default_factory=list)  # Curve per training run (NASRA seeds, then extras)
+    seed_evals: dict[tuple[str, str], EvalRun] = field(default_factory=dict)  # (objects, training run id) -> its latest eval
 
 
 # ---------------------------------------------------------------------------------------------- inputs
@@ -264,6 +265,22 @@ def resolve_sweep(client, exp_id: str | None, sweep: str | None) -> str | None:
     raise UserError("report.sweep=latest: no FINISHED eval or training run of a sweep (tag nasra.sweep) in the store")
 
 
+def find_seed_evals(client, exp_id: str | None, cfg: NasraConfig, inputs: Inputs, tmp: str) -> None:
+    """The latest FINISHED eval (state perception, at least report.min_trials trials) of each NASRA
+    training run's policy, on seen and unseen parts: evals tag the training run as nasra.train_run."""
+    if exp_id is None:
+        return
+    for t in inputs.train:
+        for objects in OBJECT_SETS:
+            query = (f"tags.`nasra.command` = 'eval' and tags.`nasra.train_run` = '{t.run_id}' and tags.`nasra.objects` = '{objects}' "
+                     "and params.perception = 'state' and attributes.status = 'FINISHED'")  # fmt: skip
+            runs = client.search_runs([exp_id], query, order_by=["attributes.start_time DESC"], max_results=50)
+            runs = [r for r in runs if int(r.data.params.get("trials", "0") or 0) >= cfg.report.min_trials]
+            got = _eval_run(client, runs[0], runs[0].data.tags["nasra.controller"], objects, tmp) if runs else None
+            if isinstance(got, EvalRun):
+                inputs.seed_evals[(objects, t.run_id)] = got
+
+
 def gather(cfg: NasraConfig, tmp: str) -> tuple[Inputs, Any, str]:
     from mlflow.tracking import MlflowClient
 
@@ -280,6 +297,7 @@ def gather(cfg: NasraConfig, tmp: str) -> tuple[Inputs, Any, str]:
     find_evals(client, exp_id, cfg, inputs, tmp)
     find_train(client, exp_id, cfg, inputs)
     find_curves(client, exp_id, cfg, inputs)
+    find_seed_evals(client, exp_id, cfg, inputs, tmp)
     return inputs, client, uri
 
 

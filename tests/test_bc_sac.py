@@ -134,6 +134,15 @@ def test_demos_bc_dagger_and_sac_smoke_runs_end_to_end(tmp_path):
          f"hydra.run.dir={bc}")  # fmt: skip
     state = checkpoint.load(bc / "checkpoints" / checkpoint.FINAL)
     assert state["frames"] == 2048 and state["algorithm"] == "ppo"
+    ft = tmp_path / "ft"  # init=policy: a new run starts from that policy's actor and observation normalization
+    _cli(tmp_path, "train", "controller=ppo", *SMOKE, "controller.hparams.init=policy",
+         f"controller.hparams.init_policy={bc / 'checkpoints' / checkpoint.FINAL}", f"hydra.run.dir={ft}")  # fmt: skip
+    start = checkpoint.load(ft / "policies" / "policy_00000000.pt")
+    for k, v in state["actor"].items():
+        torch.testing.assert_close(start["actor"][k], v)
+    torch.testing.assert_close(start["obs_loc"], state["obs_loc"])
+    torch.testing.assert_close(start["obs_scale"], state["obs_scale"])
+    assert checkpoint.load(ft / "checkpoints" / checkpoint.FINAL)["frames"] == 2048
     dagger = tmp_path / "dagger"  # the cloned policy acts in the expert's shadow
     _cli(tmp_path, "demos", "demos.episodes=2", "demos.workers=1", "demos.keep_failed=true", "demos.beta=0.0", f"demos.learner={bc}",
          "debug=smoke", f"hydra.run.dir={dagger}")  # fmt: skip

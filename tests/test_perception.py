@@ -196,3 +196,46 @@ def test_missing_resnet50_weights_are_one_clear_error(tmp_path, monkeypatch, cap
         main(["eval", "perception=resnet50", f"perception.weights={tmp_path / 'nope.pth'}", "eval.trials=1"])
     err = capsys.readouterr().err.strip().splitlines()
     assert exc.value.code == 2 and len(err) == 1 and "perception.weights: no such file" in err[0]
+
+
+def test_cnn_pixels_show_the_part_and_the_encoder_trains_with_the_policy(cfg_factory):
+    """perception=cnn: the observation ends with the (4, H, W) RGB-D frame in [0, 1]; lifting the part
+    5 cm changes only a few depth pixels, the part's top 5 cm nearer; the fused actor's gradient reaches the CNN, and
+    a checkpoint state with latent_shape rebuilds the same actor for evaluation."""
+    import torch
+    from tensordict import TensorDict
+    from torch import nn
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from nasra.perception import latent_shape
+    from nasra.perception.encoders import DEPTH_RANGE
+    from nasra.rl.models import FusedInput, make_actor
+    from nasra.rl.policy import PPOController
+
+    cfg = cfg_factory("sim", ["perception=cnn", "noise=off"])
+    task = AssemblyTask(cfg)
+    obs, _ = task.reset(0)
+    s, shape = task.layout.slices(), latent_shape(cfg)
+    assert shape == (4, 64, 64) and s["latent"].stop == obs.shape[0] == task.layout.dim
+    img = obs[s["latent"]].reshape(shape)
+    assert img.min() >= 0.0 and img.max() <= 1.0 and img[:3].std() > 0.01
+    assert not obs[s["part_pos"]].any()  # no privileged pose with an image latent
+    task.data.qpos[task.ids.part_qpos + 2] += 0.05
+    mujoco.mj_forward(task.model, task.data)
+    lifted = task._observe()[s["latent"]].reshape(shape)
+    changed = np.abs(lifted[3] - img[3]) > 1e-3
+    assert 0 < changed.sum() < 0.05 * changed.size
+    near, far = DEPTH_RANGE  # the part's top is 5 cm nearer: its brightest depth pixel by 0.05 / (far - near)
+    np.testing.assert_allclose(lifted[3][changed].max() - img[3][changed].max(), 0.05 / (far - near), rtol=0.1)
+
+    actor = make_actor(task.layout.dim, task.n_action, [32], -1.0, latent=shape)
+    fused = next(m for m in actor.modules() if isinstance(m, FusedInput))
+    conv = next(m for m in fused.modules() if isinstance(m, nn.Conv2d))
+    td = TensorDict({"observation": torch.as_tensor(np.stack([obs, task._observe()]))}, batch_size=[2])
+    actor(td.clone())["loc"].square().sum().backward()
+    assert conv.weight.grad is not None and conv.weight.grad.abs().sum() > 0
+    state = {"actor": actor.state_dict(), "obs_loc": torch.zeros(task.layout.dim), "obs_scale": torch.ones(task.layout.dim),
+             "obs_dim": task.layout.dim, "latent_shape": list(shape), "act_dim": task.n_action, "hidden": [32], "init_log_std": -1.0}  # fmt: skip
+    ctrl = PPOController.from_state(state)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        np.testing.assert_allclose(ctrl.action(obs), actor(td[:1].clone())["action"][0].numpy(), atol=1e-5)

@@ -31,7 +31,8 @@ def eval_cli(store: Path, name: str, *overrides: str) -> str:
     return runs.iloc[0]["run_id"]
 
 
-def log_synthetic_eval(store: Path, controller: str, objects: str, trials: pd.DataFrame, terminate: bool = True, perception: str = "state") -> str:
+def log_synthetic_eval(store: Path, controller: str, objects: str, trials: pd.DataFrame, terminate: bool = True, perception: str = "state",
+                       train_run: str | None = None) -> str:  # fmt: skip
     """An eval run as nasra.evaluate.log_eval makes it (tags, trials.parquet, config.yaml), from a table we choose."""
     from nasra.tracking import experiment_id
 
@@ -42,6 +43,7 @@ def log_synthetic_eval(store: Path, controller: str, objects: str, trials: pd.Da
     (d / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
     mlflow.set_tracking_uri(uri_of(store))
     tags = {"nasra.command": "eval", "nasra.controller": controller, "nasra.objects": objects, "nasra.git_commit": "test", "nasra.run_dir": str(d)}
+    tags |= {"nasra.train_run": train_run} if train_run else {}
     client = MlflowClient(uri_of(store))
     run = client.create_run(experiment_id(LoggerConfig(tracking_uri=uri_of(store))), tags=tags)
     client.log_param(run.info.run_id, "trials", str(len(trials)))
@@ -116,6 +118,13 @@ def store(tmp_path_factory):
     runs["sac/seen"] = log_synthetic_eval(s, "sac", "seen", nasra_like(base_seen, [True, True, False], [4.0, 4.5, np.nan], [3.0, 4.0, 5.0]).assign(controller="sac"))
     runs["train0"] = log_train(s, 0, [-50.0, -20.0, 5.0, 12.0])
     runs["train1"] = log_train(s, 1, [-60.0, -30.0, 0.0, 8.0, 9.0])
+    # each training seed's own policy evals (tagged nasra.train_run): the seeds table, not Table 1's row
+    runs["seed0/seen"] = log_synthetic_eval(s, "ppo_seed0", "seen", nasra_like(base_seen, [True, False, True], [5.0, np.nan, 5.5], [10.0, 150.0, 20.5]),
+                                            train_run=runs["train0"])  # fmt: skip
+    runs["seed0/unseen"] = log_synthetic_eval(s, "ppo_seed0", "unseen", nasra_like(base_unseen, [False, True, True], [np.nan, 6.0, 6.5], [0.0, 3.0, 7.0]),
+                                              train_run=runs["train0"])  # fmt: skip
+    runs["seed1/seen"] = log_synthetic_eval(s, "ppo_seed1", "seen", nasra_like(base_seen, [True] * 3, [4.0] * 3, [1.0, 2.0, 3.0]), train_run=runs["train1"])
+    runs["seed1/unseen"] = log_synthetic_eval(s, "ppo_seed1", "unseen", nasra_like(base_unseen, [False] * 3, [np.nan] * 3, [0.0] * 3), train_run=runs["train1"])
     runs["train_decoy"] = log_train(s, 0, [1.0, 2.0])  # newer seed-0 run, not in runs.txt
     policy = s / "policy"
     policy.mkdir()
@@ -190,6 +199,13 @@ def test_table1_and_unseen_equal_the_numbers_recomputed_from_the_trials(store, t
     assert pid["success"].all()
     pid_line = next(ln for ln in md.splitlines() if ln.startswith("| PID-Rigid | 3 |"))
     assert "| 0 / 1 | 1.000 | 0.500 |" in pid_line
+
+    # NASRA across training seeds: each seed's own evals, then mean ± sample std over the seeds
+    seeds = md.split("## NASRA across training seeds", 1)[1]
+    assert f"| 0 | `{runs['train0']}` | 66.7 (3) | 60.2 | 66.7 (3) | 3.3 |" in seeds
+    assert f"| 1 | `{runs['train1']}` | 100.0 (3) | 2.0 | 0.0 (3) | 0.0 |" in seeds
+    ms = [f"{np.mean(x):.1f} ± {np.std(x, ddof=1):.1f}" for x in ([200 / 3, 100.0], [180.5 / 3, 2.0], [200 / 3, 0.0], [10 / 3, 0.0])]
+    assert "| mean ± std (2 seeds) |  | " + " | ".join(ms) + " |" in seeds
 
     unseen = pd.read_csv(out / "unseen.csv")
     for c in ("pid_rigid", "impedance_soft", "ppo"):

@@ -30,6 +30,9 @@ def test_smoke_run_checkpoint_loads_in_eval(tmp_path):
           f"hydra.run.dir={eval_dir}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
     df = pd.read_parquet(eval_dir / "trials.parquet")
     assert list(df["controller"]) == ["ppo", "ppo"] and (df["steps"] == 25).all()
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    ev = mlflow.search_runs(experiment_names=["nasra"], filter_string="tags.`nasra.command` = 'eval'")
+    assert list(ev["tags.nasra.train_run"]) == [state["mlflow_run_id"]]  # the eval names the training run of its policy
 
 
 def test_resume_continues_frames_and_optimizer(tmp_path):

@@ -26,6 +26,14 @@ GREY_MEAN, GREY_STD = 0.449, 0.226
 DEPTH_RANGE = (0.55, 1.25)  # overhead depth mapped to [1, 0]: the arm's top to just below the table, m
 
 
+def rgbd_unit(rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """(H, W, 3) uint8 RGB + (H, W) depth in m -> (4, H, W) float32 in [0, 1]: RGB / 255 and depth over
+    DEPTH_RANGE, near = 1 (a lost depth pixel, inf, reads as far: 0)."""
+    near, far = DEPTH_RANGE
+    d = np.clip((far - depth) / (far - near), 0.0, 1.0)
+    return np.concatenate([rgb / 255.0, d[..., None]], axis=-1).astype(np.float32).transpose(2, 0, 1)
+
+
 def import_torchvision():
     """torchvision beside the CPU build of torch.
 
@@ -102,10 +110,7 @@ class ResNet50Encoder:
         self.std = torch.tensor([*RGB_STD, GREY_STD]).view(4, 1, 1)
 
     def preprocess(self, rgb: np.ndarray, depth: np.ndarray) -> torch.Tensor:
-        near, far = DEPTH_RANGE
-        d = np.clip((far - depth) / (far - near), 0.0, 1.0)
-        x = torch.from_numpy(np.concatenate([rgb / 255.0, d[..., None]], axis=-1).astype(np.float32)).permute(2, 0, 1)
-        return (x - self.mean) / self.std
+        return (torch.from_numpy(rgbd_unit(rgb, depth)) - self.mean) / self.std
 
     def encode(self, rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
         with torch.inference_mode():

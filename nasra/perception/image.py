@@ -1,7 +1,13 @@
-"""`perception=resnet50`: the observation carries the frozen ResNet-50 latent I_t of the overhead RGB-D
-frame instead of a part pose (the paper's S_t = {I_t, q, q_dot, F_ext}, plus tactile and the previous
-action). The part-pose entries of the observation are zero; the policy's first layer fuses the latent
-with the rest of the observation vector (its `latent` entry, nasra.task.assembly.obs_layout)."""
+"""Image observations: the observation carries an image latent instead of a part pose (the paper's
+S_t = {I_t, q, q_dot, F_ext}, plus tactile and the previous action); its part-pose entries are zero.
+
+- `perception=resnet50`: I_t is the frozen ResNet-50 latent of the overhead RGB-D frame (2048-d).
+- `perception=cnn`: I_t is the low-resolution RGB-D frame itself, (4, H, W) in [0, 1] flattened, which
+  the policy's own small CNN encodes and PPO trains end to end (nasra.rl.models.FusedInput).
+
+Either way the policy's one fusion layer joins the latent with the rest of the observation vector (its
+`latent` entry, nasra.task.assembly.obs_layout). Depth noise and occlusion (noise group) apply to the
+cnn's pixels as to the point cloud's; the frozen ResNet-50 sees the clean frame."""
 
 from __future__ import annotations
 
@@ -13,7 +19,8 @@ import numpy as np
 from nasra import names
 from nasra.config import NasraConfig
 from nasra.perception.camera import RGBDCamera
-from nasra.perception.encoders import ResNet50Encoder
+from nasra.perception.encoders import ResNet50Encoder, rgbd_unit
+from nasra.perception.segment import random_rectangle
 from nasra.sim.parts import PartGeometry
 
 
@@ -36,4 +43,30 @@ class ResNet50Perception:
     def observe(self, data: mujoco.MjData, tcp: np.ndarray, tactile: np.ndarray) -> tuple[np.ndarray, float]:
         rgb, depth = self.camera.render_rgbd(data)
         self.latent = self.encoder.encode(rgb, depth)
+        return np.zeros(3), 0.0
+
+
+class PixelPerception:
+    """`perception=cnn`: the RGB-D frame at the cnn's resolution, with depth noise and occlusion (a lost
+    rectangle: no depth, grey colour), flattened into the observation."""
+
+    def __init__(self, cfg: NasraConfig):
+        p, nz = cfg.perception, cfg.noise
+        self.camera = RGBDCamera(names.OVERHEAD_CAMERA, p.width, p.height)
+        self.depth_std = nz.depth if cfg.noise_enabled else 0.0
+        self.occlusion = nz.occlusion if cfg.noise_enabled else 0.0
+        self.latent: np.ndarray | None = None
+
+    def reset(self, model: mujoco.MjModel, data: mujoco.MjData, seed: int, geometry: PartGeometry) -> None:
+        self.camera.bind(model)
+        self.rng = np.random.default_rng([seed, 0x9E4D])  # own stream: the other sensor noise as with state
+
+    def observe(self, data: mujoco.MjData, tcp: np.ndarray, tactile: np.ndarray) -> tuple[np.ndarray, float]:
+        rgb, depth = self.camera.render_rgbd(data)
+        if self.depth_std > 0:
+            depth = depth + self.depth_std * self.rng.standard_normal(depth.shape)
+        if self.occlusion > 0 and self.rng.random() < self.occlusion:
+            lost = random_rectangle(self.rng, depth.shape)
+            depth[lost], rgb[lost] = np.inf, 128
+        self.latent = rgbd_unit(rgb, depth).ravel()
         return np.zeros(3), 0.0

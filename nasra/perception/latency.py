@@ -10,7 +10,7 @@ import numpy as np
 
 from nasra.config import NasraConfig
 
-CASES = (("state", 0, 0), ("pointcloud", 320, 240), ("pointcloud", 160, 120), ("resnet50", 224, 224))
+CASES = (("state", 0, 0), ("pointcloud", 320, 240), ("pointcloud", 160, 120), ("resnet50", 224, 224), ("cnn", 64, 64))
 
 
 def _median_ms(fn, calls: int) -> float:
@@ -25,10 +25,12 @@ def _median_ms(fn, calls: int) -> float:
 
 def perception_latency(cfg: NasraConfig, calls: int = 20) -> list[dict]:
     """One row per case: observe (render + estimate or encode, plus the proprioception) and the PPO
-    actor on that observation, median ms. resnet50 runs from a random init (the cost is the same)."""
+    actor on that observation (with its fusion layer, and for cnn its CNN), median ms. resnet50 runs from a
+    random init (the cost is the same)."""
     import torch
     from tensordict import TensorDict
 
+    from nasra.perception import latent_shape
     from nasra.rl.models import make_actor
     from nasra.task.assembly import AssemblyTask
 
@@ -40,7 +42,7 @@ def perception_latency(cfg: NasraConfig, calls: int = 20) -> list[dict]:
             c.perception.width, c.perception.height = w, h
         task = AssemblyTask(c)
         obs, _ = task.reset(0)
-        actor = make_actor(task.layout.dim, task.n_action, [256, 256], -1.0)
+        actor = make_actor(task.layout.dim, task.n_action, [256, 256], -1.0, latent=latent_shape(c))
         td = TensorDict({"observation": torch.as_tensor(obs)[None]}, batch_size=[1])
 
         def policy(actor=actor, td=td):

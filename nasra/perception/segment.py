@@ -103,7 +103,7 @@ class FrameMaker:
         robot = self.robot_geom[geom]
         lost = np.zeros(depth.shape, bool)
         if noisy and self.occlusion > 0 and self.rng.random() < self.occlusion:
-            lost = _random_rectangle(self.rng, depth.shape)
+            lost = random_rectangle(self.rng, depth.shape)
             depth[lost] = np.inf
             robot &= ~lost
         if noisy and self.depth_std > 0:
@@ -120,7 +120,7 @@ class FrameMaker:
         return Frame(points, heights, part, robot, lost, cam.rays, self.cam_pos, self.cam_mat, cam.intrinsics.f)
 
 
-def _random_rectangle(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+def random_rectangle(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
     """A mask of one random rectangle, a quarter to a half of the image on each side (an occluder)."""
     h, w = shape
     rh, rw = (int(rng.uniform(0.25, 0.5) * s) for s in (h, w))

@@ -17,15 +17,20 @@ BOUND_MARGIN = 1e-3
 
 
 def set_obs_stats(vecnorm: VecNormV2, obs: np.ndarray) -> None:
-    """Make the env's VecNorm normalize with the demonstrations' mean and std, then freeze it.
-    VecNormV2 keeps bias-corrected running moments (loc = m1 / c, var = (m2 - m1^2) / c with
-    c = 1 - decay^count), so the moments are set to give exactly the data's mean and variance."""
+    """Make the env's VecNorm normalize with the demonstrations' mean and std, then freeze it."""
     x = torch.as_tensor(obs, dtype=torch.float64)
-    c = 1.0 - vecnorm.decay ** len(x)
-    m1 = x.mean(0) * c
+    set_norm(vecnorm, x.mean(0), x.var(0), len(x))
+
+
+def set_norm(vecnorm: VecNormV2, mean: torch.Tensor, var: torch.Tensor, count: int) -> None:
+    """Set VecNormV2's observation moments so that it normalizes with exactly this mean and variance, then
+    freeze it. VecNormV2 keeps bias-corrected running moments (loc = m1 / c, var = (m2 - m1^2) / c with
+    c = 1 - decay^count), so the moments are set from the target values."""
+    c = 1.0 - vecnorm.decay**count
+    m1 = mean.double() * c
     vecnorm._loc["observation"].copy_(m1)
-    vecnorm._var["observation"].copy_(x.var(0) * c + m1**2)
-    vecnorm._count["observation"].fill_(len(x))
+    vecnorm._var["observation"].copy_(var.double() * c + m1**2)
+    vecnorm._count["observation"].fill_(count)
     vecnorm.freeze()
 
 

@@ -24,7 +24,8 @@ def load(path: Path) -> dict[str, Any]:
     return torch.load(path, map_location="cpu", weights_only=True)
 
 
-POLICY_KEYS = ("actor", "obs_loc", "obs_scale", "obs_dim", "act_dim", "hidden", "init_log_std", "joint_speed_scale", "coupling", "state_scale", "algorithm", "frames", "seed")
+POLICY_KEYS = ("actor", "obs_loc", "obs_scale", "obs_dim", "latent_shape", "act_dim", "hidden", "init_log_std", "joint_speed_scale", "coupling",
+               "state_scale", "algorithm", "frames", "seed", "mlflow_run_id")  # fmt: skip
 
 
 def export_policy(src: Path, dst: Path) -> Path:

@@ -94,7 +94,9 @@ class PPOController:
         return self
 
     def _build(self, state: dict[str, Any], deterministic: bool) -> None:
-        self.actor = make_actor(state["obs_dim"], state["act_dim"], state["hidden"], state["init_log_std"], bool(state.get("state_scale", False)))
+        self.train_run = state.get("mlflow_run_id")  # the training run it came from (evals tag it)
+        latent = tuple(state.get("latent_shape") or ()) or None
+        self.actor = make_actor(state["obs_dim"], state["act_dim"], state["hidden"], state["init_log_std"], bool(state.get("state_scale", False)), latent)
         self.actor.load_state_dict(state["actor"])
         self.actor.eval()
         self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)

@@ -18,9 +18,9 @@ LOSS_STATS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "kl_ap
 class PPOLearner:
     collector_kwargs: dict[str, Any] = {}
 
-    def __init__(self, hp: PPOConfig, actor, obs_dim: int, example: TensorDict):
+    def __init__(self, hp: PPOConfig, actor, obs_dim: int, example: TensorDict, latent: tuple[int, ...] | None = None):
         self.hp = hp
-        self.critic = make_critic(obs_dim, hp.hidden)
+        self.critic = make_critic(obs_dim, hp.hidden, latent)
         with torch.no_grad():
             self.critic(example)
         self.advantage = GAE(gamma=hp.gamma, lmbda=hp.lmbda, value_network=self.critic, average_gae=False)

@@ -17,9 +17,9 @@ from nasra.rl.models import make_qvalue
 
 
 class SACLearner:
-    def __init__(self, hp: SACConfig, actor, obs_dim: int, act_dim: int, example: TensorDict, vecnorm):
+    def __init__(self, hp: SACConfig, actor, obs_dim: int, act_dim: int, example: TensorDict, vecnorm, latent: tuple[int, ...] | None = None):
         self.hp, self.vecnorm = hp, vecnorm
-        self.qvalue = make_qvalue(obs_dim, act_dim, hp.hidden)
+        self.qvalue = make_qvalue(obs_dim, act_dim, hp.hidden, latent)
         with torch.no_grad():
             self.qvalue(actor(example.clone()))
         self.loss_fn = SACLoss(actor, self.qvalue, num_qvalue_nets=2, loss_function="l2", alpha_init=hp.alpha_init,

@@ -19,6 +19,7 @@ from tqdm import tqdm
 from nasra.collectors import make_collector
 from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, train_hparams
 from nasra.envs.torchrl_env import BatchedAssemblyEnv
+from nasra.perception import latent_shape
 from nasra.rl import checkpoint
 from nasra.rl.models import make_actor
 from nasra.rl.ppo import PPOLearner
@@ -53,6 +54,7 @@ def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) 
         "obs_loc": vn.loc["observation"].clone(),
         "obs_scale": vn.scale["observation"].clone(),
         "obs_dim": obs_layout(cfg).dim,
+        "latent_shape": list(latent_shape(cfg) or []),
         "act_dim": action_dim(cfg),
         "hidden": list(hp.hidden),
         "init_log_std": hp.init_log_std,
@@ -74,10 +76,11 @@ def _set_rng_state(state: dict[str, Any]) -> None:
     np.random.set_state((name, key.numpy().astype(np.uint32), pos, has_gauss, cached))
 
 
-def make_learner(hp: PPOConfig | SACConfig, actor, env: TransformedEnv, example: TensorDict, obs_dim: int, act_dim: int):
+def make_learner(hp: PPOConfig | SACConfig, actor, env: TransformedEnv, example: TensorDict, obs_dim: int, act_dim: int,
+                 latent: tuple[int, ...] | None):  # fmt: skip
     if isinstance(hp, SACConfig):
-        return SACLearner(hp, actor, obs_dim, act_dim, example, vecnorm_of(env))
-    return PPOLearner(hp, actor, obs_dim, example)
+        return SACLearner(hp, actor, obs_dim, act_dim, example, vecnorm_of(env), latent)
+    return PPOLearner(hp, actor, obs_dim, example, latent)
 
 
 def main(cfg: NasraConfig, run_dir: Path) -> int:
@@ -106,12 +109,12 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     frames = 0
     env_seed = cfg.seed if resume_state is None else cfg.seed * 1_000_003 + resume_state["frames"]
     env = make_env(cfg, hp, env_seed)
-    obs_dim, act_dim = obs_layout(cfg).dim, action_dim(cfg)
-    actor = make_actor(obs_dim, act_dim, hp.hidden, hp.init_log_std, state_scale=hp.algorithm == "sac")
+    obs_dim, act_dim, latent = obs_layout(cfg).dim, action_dim(cfg), latent_shape(cfg)
+    actor = make_actor(obs_dim, act_dim, hp.hidden, hp.init_log_std, state_scale=hp.algorithm == "sac", latent=latent)
     with torch.no_grad():  # materialize lazy pieces and the normalizer's keys
         example = env.reset()
         actor(example)
-    learner = make_learner(hp, actor, env, example, obs_dim, act_dim)
+    learner = make_learner(hp, actor, env, example, obs_dim, act_dim, latent)
     mlflow_run_id = None
     if resume_state is not None:
         actor.load_state_dict(resume_state["actor"])
@@ -122,10 +125,13 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
         mlflow_run_id = resume_state.get("mlflow_run_id")
 
     bc_log, demo_metas = warm_start(actor, env, hp, cfg.seed) if hp.init == "bc" and resume_state is None else ([], [])
-    if hp.init == "bc":
-        vecnorm_of(env).freeze()  # the cloned actor's input scaling stays fixed (also after a resume)
+    if hp.init == "policy" and resume_state is None:
+        start_from_policy(actor, env, hp)
+    warm = hp.init != "scratch"
+    if warm:
+        vecnorm_of(env).freeze()  # the warm-started actor's input scaling stays fixed (also after a resume)
     collector_kwargs = dict(learner.collector_kwargs)
-    if hp.init == "bc" or frames > 0:
+    if warm or frames > 0:
         collector_kwargs.pop("init_random_frames", None)  # a cloned or resumed actor acts from the start
     collector = make_collector(cfg, hp, env, actor, env_seed, frames_per_batch=hp.frames_per_batch,  # collector=local|ray
                                total_frames=max(hp.total_frames - frames, hp.frames_per_batch), **collector_kwargs)  # fmt: skip
@@ -173,8 +179,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
                            "demos.wall_s": round(sum(float(m.get("wall_s", 0.0)) for m in demo_metas), 1)})  # fmt: skip
     print(f"nasra train: {name} ({hp.algorithm.upper()}, init {hp.init}), {hp.total_frames} frames, {hp.num_envs} envs, run dir {run_dir}, MLflow run {run.info.run_id}")
 
-    if hp.init == "bc" and resume_state is None:
-        save_snapshot()  # the cloned policy, before any fine-tuning: the curve's first point
+    if warm and resume_state is None:
+        save_snapshot()  # the cloned or loaded policy, before any fine-tuning: the curve's first point
         if hp.total_frames > 0:
             mlflow.log_metrics(deterministic_eval(cfg, hp, actor, env) | {"time/elapsed_s": elapsed()}, step=0)
     next_ckpt = frames + hp.checkpoint_every_frames
@@ -266,6 +272,23 @@ def warm_start(actor, env: TransformedEnv, hp: TrainConfig, seed: int) -> tuple[
         log.append((epoch, nll, err))
     print(f"behaviour cloning: NLL {log[0][1]:.3f} -> {log[-1][1]:.3f}, mean |mode - demo| {log[0][2]:.3f} -> {log[-1][2]:.3f}")
     return log, metas
+
+
+def start_from_policy(actor, env: TransformedEnv, hp: TrainConfig) -> None:
+    """init=policy: the actor and the observation normalization of a trained policy (e.g. one trained on
+    perception=state, fine-tuned here under perception=pointcloud); the architecture must match."""
+    from nasra.cli import UserError
+    from nasra.rl.bc import set_norm
+
+    state = checkpoint.load(Path(hp.init_policy))
+    cfg = env.base_env.cfg
+    ours = {"obs_dim": obs_layout(cfg).dim, "act_dim": action_dim(cfg), "hidden": list(hp.hidden), "latent_shape": list(latent_shape(cfg) or [])}
+    theirs = {k: list(state.get(k) or []) if k == "latent_shape" else state.get(k) for k in ours}
+    if theirs != ours or bool(state.get("state_scale", False)) != (hp.algorithm == "sac"):
+        raise UserError(f"init_policy={hp.init_policy}: its network ({theirs}) is not this run's ({ours})")
+    actor.load_state_dict(state["actor"])
+    set_norm(vecnorm_of(env), state["obs_loc"], state["obs_scale"] ** 2, 10**6)
+    print(f"init=policy: actor and observation normalization from {hp.init_policy} ({state.get('frames', '?')} frames)")
 
 
 def deterministic_eval(cfg: NasraConfig, hp: TrainConfig, actor, env: TransformedEnv) -> dict[str, float]:

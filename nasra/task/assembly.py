@@ -15,7 +15,7 @@ import numpy as np
 from nasra import names
 from nasra.config import NasraConfig
 from nasra.control.hybrid import ArmServo, Command
-from nasra.perception import LATENT_DIMS, make_perception
+from nasra.perception import latent_shape, make_perception
 from nasra.sim.cell import BuiltCell, build_cell
 from nasra.sim.gripper import GripperDrive, grasp_tcp_z
 from nasra.task import rewards
@@ -60,7 +60,7 @@ def obs_layout(cfg: NasraConfig) -> ObsLayout:
             "q": 6, "qd": 6, "f_ext": 6, "tactile": n_tactile, "prev_action": action_dim(cfg),
             "tcp_pos": 3, "tcp_rot": 6, "part_pos": 3, "part_yaw": 2, "part_extent": 2,
             "target_pos": 3, "part_minus_tcp": 3, "target_minus_part": 3, "time_frac": 1,
-        } | ({"latent": LATENT_DIMS[cfg.perception.kind]} if cfg.perception.kind in LATENT_DIMS else {})
+        } | ({"latent": int(np.prod(shape))} if (shape := latent_shape(cfg)) else {})
     )  # fmt: skip
 
 

@@ -27,7 +27,8 @@ hparams:               # training (schema: nasra.config.SACConfig)
   eval_every_frames: 100000    # deterministic evaluation period
   eval_trials: 20              # fixed trials of that evaluation (seeds eval_seed + i)
   eval_seed: 1000000           # far from the 500-trial eval's seeds 0..499
-  init: scratch                # scratch, or bc: clone the actor on demonstrations first
+  init: scratch                # scratch, or bc: clone the actor on demonstrations first; policy: start from init_policy
+  init_policy: null            # policy: a trained policy file (actor + observation normalization), e.g. to fine-tune under another perception
   demos: []                    # bc: `nasra demos` run dirs; empty: the latest runs/demos/*
   bc_epochs: 30                # bc: passes over the demonstrations
   bc_lr: 1.0e-3                # bc: Adam learning rate of the cloning
