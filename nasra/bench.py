@@ -86,25 +86,25 @@ def env_vs_raw(cfg: NasraConfig, steps: int = 250, seed: int = 0, repeats: int =
     }
 
 
-def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int) -> float:
-    """Frames/s of the batched TorchRL env under random actions."""
+def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int, workers: int = 1) -> float:
+    """Frames/s of the batched TorchRL env under random actions (workers > 1: a ParallelEnv of batched envs)."""
     import torch
 
-    from nasra.envs.torchrl_env import BatchedAssemblyEnv
+    from nasra.rl.train import batched_env
 
-    env = BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=0)
+    env = batched_env(cfg, num_envs, threads, workers, seed=0)
     td = env.reset()
+    td = env.step_and_maybe_reset(env.rand_action(td))[1]  # workers: started
     t0 = time.perf_counter()
     for _ in range(steps):
-        td["action"] = env.action_spec.rand()
-        td = env.step_and_maybe_reset(td)[1]
+        td = env.step_and_maybe_reset(env.rand_action(td))[1]
     rate = steps * num_envs / (time.perf_counter() - t0)
     env.close()
     torch.set_num_threads(1)
     return rate
 
 
-def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path) -> float:
+def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path, workers: int = 1) -> float:
     """End-to-end PPO training frames/s (collection + updates), from the run's own per-iteration figure."""
     import mlflow
 
@@ -112,9 +112,10 @@ def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path) -> float
 
     cli(["train", "controller=ppo", f"controller.hparams.total_frames={frames}", f"controller.hparams.num_envs={num_envs}",
          f"controller.hparams.frames_per_batch={num_envs * 128}", "controller.hparams.eval_every_frames=1000000000",
-         f"hydra.run.dir={tmp / 'train'}", f"logger.tracking_uri=sqlite:///{tmp / 'bench.db'}"])  # fmt: skip
+         f"controller.hparams.env_workers={workers}"] + (["controller.hparams.env_threads=1"] if workers > 1 else [])
+        + [f"hydra.run.dir={tmp / f'train{workers}'}", f"logger.tracking_uri=sqlite:///{tmp / 'bench.db'}"])  # fmt: skip
     mlflow.set_tracking_uri(f"sqlite:///{tmp / 'bench.db'}")
-    run = mlflow.search_runs(experiment_names=["nasra"]).iloc[0]
+    run = mlflow.search_runs(experiment_names=["nasra"], order_by=["attributes.start_time DESC"]).iloc[0]
     hist = mlflow.tracking.MlflowClient().get_metric_history(run["run_id"], "frames_per_s")
     return float(np.mean([m.value for m in hist]))
 
@@ -168,13 +169,18 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if "physics" in b.sections:
         physics_table(cfg)
     if "env" in b.sections:
-        for threads in (1, 2):
-            rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps)
-            print(f"batched TorchRL env, {b.num_envs} envs, {threads} thread(s), random actions: {rate:.0f} frames/s")
+        for threads, workers in ((1, 1), (2, 1), (1, 2)):
+            rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps, workers)
+            how = f"{threads} thread(s)" if workers == 1 else f"ParallelEnv of {workers} processes x {b.num_envs // workers} envs, {threads} thread each"
+            print(f"batched TorchRL env, {b.num_envs} envs, {how}, random actions: {rate:.0f} frames/s")
     ours = None
     if "train" in b.sections:
-        ours = train_rate(cfg, b.num_envs, b.frames, run_dir)
-        print(f"nasra PPO training (TorchRL), {b.num_envs} envs: {ours:.0f} frames/s")
+        ours = 0.0
+        for workers in (1, 2):
+            rate = train_rate(cfg, b.num_envs, b.frames, run_dir, workers)
+            how = "2 env threads" if workers == 1 else f"env_workers={workers} (ParallelEnv, 1 thread each)"
+            print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s")
+            ours = max(ours, rate)
     if "sb3" in b.sections:
         for vec in ("dummy", "subproc"):
             rate = sb3_rate(cfg, b.num_envs, b.frames, vec)

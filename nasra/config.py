@@ -240,6 +240,7 @@ class TrainConfig:
     num_envs: int = 32
     frames_per_batch: int = 4096
     env_threads: int = 2
+    env_workers: int = 1  # >1: TorchRL ParallelEnv of that many processes, each a batched env of num_envs / env_workers
     lr: float = 3e-4
     gamma: float = 0.99
     max_grad_norm: float = 0.5
@@ -392,6 +393,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     for k in positive:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
     _check(hp.frames_per_batch % hp.num_envs == 0, "controller.hparams.frames_per_batch", "must be a multiple of num_envs")
+    _check(hp.env_workers >= 1 and hp.num_envs % hp.env_workers == 0, "controller.hparams.env_workers", "must be >= 1 and divide num_envs")
     _check(0 < hp.gamma <= 1, "controller.hparams.gamma", "must lie in (0, 1]")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")

@@ -51,6 +51,23 @@ def test_resume_continues_frames_and_optimizer(tmp_path):
     assert sorted(m.step for m in hist) == [512, 1024, 1536, 2048]
 
 
+def test_env_workers_step_distinct_scenes_in_processes(tmp_path, cfg_factory):
+    """controller.hparams.env_workers=2: a TorchRL ParallelEnv of two batched envs, batch [2, n / 2], whose
+    workers draw different scenes; a smoke run on it trains to its frame budget."""
+    from nasra.rl.train import batched_env
+
+    env = batched_env(cfg_factory("train", []), 4, threads=1, workers=2, seed=0)
+    try:
+        env.set_seed(0)
+        obs = env.reset()["observation"]
+        assert obs.shape == (2, 2, 60)
+        assert not torch.allclose(obs[0], obs[1])  # not the same episodes twice
+    finally:
+        env.close()
+    run_dir = train(tmp_path, "w", "controller.hparams.env_workers=2")
+    assert checkpoint.load(run_dir / "checkpoints" / checkpoint.FINAL)["frames"] == 2048
+
+
 def test_action_bounds_hold():
     actor = make_actor(60, 7, [64, 64], init_log_std=1.0)  # wide distribution: bounds are tested hard
     from tensordict import TensorDict

@@ -5,6 +5,7 @@ init=bc clones the actor on `nasra demos` first (nasra.rl.bc)."""
 
 from __future__ import annotations
 
+import functools
 import time
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,7 @@ SNAPSHOTS = "policies"  # run_dir/policies/policy_<frames>.pt at every determini
 
 
 def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
-    base = BatchedAssemblyEnv(cfg, hp.num_envs, threads=hp.env_threads, seed=seed, joint_speed_scale=hp.joint_speed_scale)
+    base = batched_env(cfg, hp.num_envs, hp.env_threads, hp.env_workers, seed, hp.joint_speed_scale)
     # RewardSum first: the logged episode reward is Eq. 1's, before the learner's constant scaling
     transforms = Compose(
         RewardSum(),
@@ -40,6 +41,19 @@ def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
         VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True),
     )
     return TransformedEnv(base, transforms)
+
+
+def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0):
+    """One BatchedAssemblyEnv, or with workers > 1 a TorchRL ParallelEnv of `workers` processes each
+    stepping num_envs / workers tasks (batch [workers, num_envs / workers]): processes escape the GIL that
+    the threads share for the Python part of a step."""
+    if workers == 1:
+        return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale)
+    from torchrl.envs import ParallelEnv
+
+    make = [functools.partial(BatchedAssemblyEnv, cfg, num_envs // workers, threads=threads, seed=seed + 7919 * w,
+                              joint_speed_scale=joint_speed_scale) for w in range(workers)]  # fmt: skip
+    return ParallelEnv(workers, make, mp_start_method="spawn")
 
 
 def vecnorm_of(env: TransformedEnv) -> VecNormV2:
@@ -124,9 +138,9 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
         _set_rng_state(resume_state["rng"])
         mlflow_run_id = resume_state.get("mlflow_run_id")
 
-    bc_log, demo_metas = warm_start(actor, env, hp, cfg.seed) if hp.init == "bc" and resume_state is None else ([], [])
+    bc_log, demo_metas = warm_start(actor, env, cfg, hp) if hp.init == "bc" and resume_state is None else ([], [])
     if hp.init == "policy" and resume_state is None:
-        start_from_policy(actor, env, hp)
+        start_from_policy(actor, env, cfg, hp)
     warm = hp.init != "scratch"
     if warm:
         vecnorm_of(env).freeze()  # the warm-started actor's input scaling stays fixed (also after a resume)
@@ -251,7 +265,7 @@ def batch_metrics(data: TensorDict) -> dict[str, float]:
     return out
 
 
-def warm_start(actor, env: TransformedEnv, hp: TrainConfig, seed: int) -> tuple[list[tuple[int, float, float]], list[dict]]:
+def warm_start(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> tuple[list[tuple[int, float, float]], list[dict]]:
     """init=bc: the demonstrations set (and freeze) the observation normalization, then the actor is cloned."""
     from nasra.cli import UserError
     from nasra.rl.bc import clone, set_obs_stats
@@ -261,27 +275,26 @@ def warm_start(actor, env: TransformedEnv, hp: TrainConfig, seed: int) -> tuple[
     for m in metas:
         if m["joint_speed_scale"] != hp.joint_speed_scale:
             raise UserError(f"demos in {m['dir']} were recorded at joint_speed_scale={m['joint_speed_scale']}, the policy uses {hp.joint_speed_scale}")
-    if obs.shape[1] != obs_layout(env.base_env.cfg).dim or action.shape[1] != action_dim(env.base_env.cfg):
+    if obs.shape[1] != obs_layout(cfg).dim or action.shape[1] != action_dim(cfg):
         raise UserError(f"demos have {obs.shape[1]}-D observations and {action.shape[1]}-D actions; this task needs other sizes")
     vn = vecnorm_of(env)
     set_obs_stats(vn, obs)
     obs_norm = (torch.as_tensor(obs) - vn.loc["observation"]) / vn.scale["observation"]
     print(f"behaviour cloning: {len(obs)} samples from {', '.join(m['dir'] for m in metas)}, {hp.bc_epochs} epochs")
     log = []
-    for epoch, nll, err in tqdm(clone(actor, obs_norm, action, hp.bc_epochs, hp.bc_lr, hp.bc_batch, seed), total=hp.bc_epochs, desc="bc", unit="epoch"):
+    for epoch, nll, err in tqdm(clone(actor, obs_norm, action, hp.bc_epochs, hp.bc_lr, hp.bc_batch, cfg.seed), total=hp.bc_epochs, desc="bc", unit="epoch"):
         log.append((epoch, nll, err))
     print(f"behaviour cloning: NLL {log[0][1]:.3f} -> {log[-1][1]:.3f}, mean |mode - demo| {log[0][2]:.3f} -> {log[-1][2]:.3f}")
     return log, metas
 
 
-def start_from_policy(actor, env: TransformedEnv, hp: TrainConfig) -> None:
+def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> None:
     """init=policy: the actor and the observation normalization of a trained policy (e.g. one trained on
     perception=state, fine-tuned here under perception=pointcloud); the architecture must match."""
     from nasra.cli import UserError
     from nasra.rl.bc import set_norm
 
     state = checkpoint.load(Path(hp.init_policy))
-    cfg = env.base_env.cfg
     ours = {"obs_dim": obs_layout(cfg).dim, "act_dim": action_dim(cfg), "hidden": list(hp.hidden), "latent_shape": list(latent_shape(cfg) or [])}
     theirs = {k: list(state.get(k) or []) if k == "latent_shape" else state.get(k) for k in ours}
     if theirs != ours or bool(state.get("state_scale", False)) != (hp.algorithm == "sac"):

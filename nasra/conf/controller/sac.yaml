@@ -10,6 +10,7 @@ hparams:               # training (schema: nasra.config.SACConfig)
   num_envs: 16                 # MuJoCo datas stepped by the one batched TorchRL env
   frames_per_batch: 256        # frames collected between update rounds (num_envs x 16 steps)
   env_threads: 2               # threads stepping chunks of envs
+  env_workers: 1               # >1: TorchRL ParallelEnv processes, each stepping num_envs / env_workers envs (see nasra bench)
   lr: 3.0e-4                   # Adam learning rate (actor, critics, temperature)
   gamma: 0.99                  # discount (horizon 250 steps)
   max_grad_norm: 10.0          # gradient clipping
