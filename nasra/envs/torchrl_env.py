@@ -1,6 +1,7 @@
 """Batched TorchRL env: one EnvBase with batch_size=[N] stepping N AssemblyTasks (N MjModel/MjData pairs)
-on the shared task code. A small thread pool steps chunks of tasks in parallel: mj_step releases the
-GIL, so on 2 cores two chunks overlap their physics."""
+on the shared task code. Threads step chunks of tasks in parallel: mj_step releases the GIL, so on 2 cores
+two chunks overlap their physics. Each chunk always runs on its own thread, so a task's GL context (the
+rendering perceptions) stays current in one thread: EGL refuses a context current in another thread."""
 
 from __future__ import annotations
 
@@ -50,18 +51,20 @@ class BatchedAssemblyEnv(EnvBase):
         self.trunc = np.zeros((n, 1), dtype=bool)
         self.threads = max(1, min(threads, n))
         self.chunks = np.array_split(np.arange(n), self.threads)
-        self.pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
+        self.pools = [ThreadPoolExecutor(1) for _ in self.chunks] if self.threads > 1 else []  # one thread per chunk
         self._set_seed(seed)
 
     def _set_seed(self, seed: int | None) -> None:
         self.seed_rng = np.random.default_rng(seed)
 
     def _map(self, fn, idx_sets) -> None:
-        if self.pool is None:
+        """fn on each chunk's indices (idx_sets in chunk order), chunk i on thread i."""
+        if not self.pools:
             for idx in idx_sets:
                 fn(idx)
         else:
-            list(self.pool.map(fn, idx_sets))
+            for f in [pool.submit(fn, idx) for pool, idx in zip(self.pools, idx_sets, strict=True)]:
+                f.result()
 
     def _reset_some(self, idx: np.ndarray, seeds: np.ndarray) -> None:
         for i, s in zip(idx, seeds, strict=True):
@@ -112,7 +115,7 @@ class BatchedAssemblyEnv(EnvBase):
         return TensorDict(out, batch_size=self.batch_size)
 
     def close(self, **kwargs) -> None:
-        if self.pool is not None:
-            self.pool.shutdown()
-            self.pool = None
+        for pool in self.pools:
+            pool.shutdown()
+        self.pools = []
         super().close(**kwargs)
