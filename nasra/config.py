@@ -394,6 +394,9 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
     _check(hp.frames_per_batch % hp.num_envs == 0, "controller.hparams.frames_per_batch", "must be a multiple of num_envs")
     _check(hp.env_workers >= 1 and hp.num_envs % hp.env_workers == 0, "controller.hparams.env_workers", "must be >= 1 and divide num_envs")
+    _check(hp.env_threads == 1 or c.perception.kind == "state", "controller.hparams.env_threads",
+           f"perception={c.perception.kind} renders, and Mesa's software GL segfaulted with two rendering threads in one process: "
+           "set env_threads=1 and env_workers=<processes>")  # fmt: skip
     _check(0 < hp.gamma <= 1, "controller.hparams.gamma", "must lie in (0, 1]")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")

@@ -149,6 +149,11 @@ def test_bad_perception_settings_are_config_errors(cfg_factory):
         cfg_factory("sim", ["perception.kind=lidar"])
     with pytest.raises(ConfigError, match="noise.occlusion"):
         cfg_factory("sim", [*POINTCLOUD, "noise.occlusion=1.5"])
+    from nasra.config import train_hparams
+
+    with pytest.raises(ConfigError, match="env_threads=1 and env_workers"):  # rendering: one thread per process
+        train_hparams(cfg_factory("train", POINTCLOUD))
+    assert train_hparams(cfg_factory("train", [*POINTCLOUD, "controller.hparams.env_threads=1", "controller.hparams.env_workers=2"])).env_workers == 2
 
 
 def test_eval_pid_rigid_with_pointcloud_runs(tmp_path):
@@ -240,22 +245,3 @@ def test_cnn_pixels_show_the_part_and_the_encoder_trains_with_the_policy(cfg_fac
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         np.testing.assert_allclose(ctrl.action(obs), actor(td[:1].clone())["action"][0].numpy(), atol=1e-5)
 
-
-def test_threaded_batched_env_renders_pointclouds(cfg_factory):
-    """perception=pointcloud in the training env with 2 threads: every task renders in its own chunk's
-    thread (EGL refuses a context current in another), through resets and steps; the poses are finite."""
-    import torch
-
-    from nasra.envs.torchrl_env import BatchedAssemblyEnv
-
-    env = BatchedAssemblyEnv(cfg_factory("train", POINTCLOUD), 4, threads=2, seed=0)
-    try:
-        td = env.reset()
-        for _ in range(10):
-            td["action"] = env.action_spec.rand()
-            td = env.step_and_maybe_reset(td)[1]
-            td = env.reset(td.set("_reset", torch.ones(4, 1, dtype=torch.bool)))  # every task re-binds its camera
-        s = env.tasks[0].layout.slices()["part_pos"]
-        assert torch.isfinite(td["observation"][:, s]).all() and (td["observation"][:, s].abs().sum(1) > 0).all()
-    finally:
-        env.close()
