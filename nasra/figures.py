@@ -132,19 +132,24 @@ def table1_bars(path: Path, rows: list[dict], note: str = "") -> None:
     plt.close(fig)
 
 
-def sample_efficiency(path: Path, curves: list, finals: dict[str, float], labels: dict[str, str], target: float, note: str = "") -> None:
+def sample_efficiency(path: Path, curves: list, finals: dict[str, tuple[float, int | None]], labels: dict[str, str], target: float,
+                      note: str = "") -> None:  # fmt: skip
     """Success against environment steps (left) and wall-clock minutes (right), per training run: the
-    in-training deterministic eval (thin line, few trials) and the 500-trial eval of the run's final policy
-    (marker). curves: nasra.report_inputs.Curve; finals: controller -> 500-trial success of its eval run."""
+    in-training deterministic eval (thin line, few trials) and the 500-trial eval of the evaluated policy
+    (marker: at the run's end, or at its snapshot's point). curves: nasra.report_inputs.Curve; finals:
+    controller -> (500-trial success of its eval run, the snapshot's training frames or None)."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True, constrained_layout=True)
     seen: set[str] = set()
     for cv in curves:
         lbl = labels.get(cv.controller, cv.controller) if cv.controller not in seen else None
         seen.add(cv.controller)
-        for ax, x, xf in ((axes[0], cv.steps, cv.final_steps), (axes[1], cv.wall_s / 60.0, cv.final_wall_s / 60.0)):
+        success, frames = finals.get(cv.controller, (None, None))
+        at = np.flatnonzero(cv.steps == cv.demo_steps + frames) if frames is not None else []
+        xs, xw = (cv.steps[at[0]], cv.wall_s[at[0]]) if len(at) else (cv.final_steps, cv.final_wall_s)
+        for ax, x, xf in ((axes[0], cv.steps, xs), (axes[1], cv.wall_s / 60.0, xw / 60.0)):
             ax.plot(x, 100 * cv.success, color=color(cv.controller), lw=1.2, alpha=0.8, marker=".", ms=4, label=lbl)
-            if cv.controller in finals:
-                ax.plot([xf], [100 * finals[cv.controller]], color=color(cv.controller), marker="*", ms=13, mec="k", ls="none")
+            if success is not None:
+                ax.plot([xf], [100 * success], color=color(cv.controller), marker="*", ms=13, mec="k", ls="none")
     for ax in axes:
         ax.axhline(100 * target, color="k", ls="--", lw=0.8)
         ax.set_ylim(-3, 103)
@@ -154,7 +159,7 @@ def sample_efficiency(path: Path, curves: list, finals: dict[str, float], labels
     axes[1].set_xlabel("wall-clock minutes on this machine (demonstrations included)")
     axes[0].set_ylabel("success on seen parts (%)")
     axes[0].legend(fontsize=8, loc="center right")
-    fig.suptitle("Sample efficiency: lines = in-training deterministic eval (20 fixed trials; a warm start's first point is the clone), stars = 500-trial eval of the final policy"
+    fig.suptitle("Sample efficiency: lines = in-training deterministic eval (20 fixed trials; a warm start's first point is the clone), stars = 500-trial eval of the evaluated policy"
                  + (f"\n{note}" if note else ""), fontsize=9)  # fmt: skip
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import datetime as dt
 import os
 import platform
+import re
 import shutil
 import sys
 import tempfile
@@ -312,6 +313,13 @@ def _trace(run: EvalRun) -> dict:
     return {**tr, "part": rec["part"], "seed": seed, "success": rec["success"]}
 
 
+def snapshot_frames(run: EvalRun) -> int | None:
+    """The training frames of the evaluated policy when its checkpoint is a run's snapshot
+    (policies/policy_<frames>.pt), else None (a final checkpoint or a shipped policy)."""
+    m = re.search(r"policy_(\d+)\.pt$", str((run.config.get("controller") or {}).get("checkpoint") or ""))
+    return int(m.group(1)) if m else None
+
+
 def make_figures(stage: Path, inputs: Inputs, rows: list[dict], cfg: NasraConfig, note: str) -> list[str]:
     from nasra import figures
 
@@ -332,7 +340,8 @@ def make_figures(stage: Path, inputs: Inputs, rows: list[dict], cfg: NasraConfig
     figures.table1_bars(stage / "table1_bars.png", bar_rows, note)
 
     if inputs.curves:
-        finals = {c: float(inputs.evals[("seen", c)].trials["success"].mean()) for c in {cv.controller for cv in inputs.curves} if ("seen", c) in inputs.evals}
+        finals = {c: (float(inputs.evals[("seen", c)].trials["success"].mean()), snapshot_frames(inputs.evals[("seen", c)]))
+                  for c in {cv.controller for cv in inputs.curves} if ("seen", c) in inputs.evals}  # fmt: skip
         figures.sample_efficiency(stage / "sample_efficiency.png", inputs.curves, finals, LABELS, PAPER[OURS]["success"] / 100.0, note)
     else:
         notes.append("sample-efficiency figure: skipped, no training runs")

@@ -196,6 +196,7 @@ class Curve:
     wall_s: np.ndarray
     final_steps: float
     final_wall_s: float
+    demo_steps: float = 0.0  # environment steps of the demonstrations before the run (the curve's offset)
 
 
 MAX_GAP_S = 600.0  # a pause longer than this between logged metrics is a kill and resume, not training time
@@ -218,7 +219,7 @@ def _curve(client, run, controller: str) -> Curve:
     wall = np.array([elapsed.get(m.step, wall_at.get(m.step, np.nan)) for m in hist], dtype=float)
     last = max(wall_at) if wall_at else 0
     final_wall = elapsed.get(last, wall_at.get(last, float(wall[-1]) if len(wall) else 0.0))
-    return Curve(controller, rid, steps0 + steps, np.array([m.value for m in hist]), wall0 + wall, steps0 + last, wall0 + final_wall)
+    return Curve(controller, rid, steps0 + steps, np.array([m.value for m in hist]), wall0 + wall, steps0 + last, wall0 + final_wall, steps0)
 
 
 def find_curves(client, exp_id: str | None, cfg: NasraConfig, inputs: Inputs) -> None:
