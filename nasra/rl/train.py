@@ -46,7 +46,9 @@ def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
 def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0):
     """One BatchedAssemblyEnv, or with workers > 1 a TorchRL ParallelEnv of `workers` processes each
     stepping num_envs / workers tasks (batch [workers, num_envs / workers]): processes escape the GIL that
-    the threads share for the Python part of a step."""
+    the threads share for the Python part of a step, but pay ParallelEnv's exchange; `nasra bench` measured
+    them slower than 2 threads for state perception (521 vs 722 frames/s), so they serve the rendering
+    perceptions, which must render from one thread per process."""
     if workers == 1:
         return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale)
     from torchrl.envs import ParallelEnv
