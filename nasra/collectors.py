@@ -29,14 +29,10 @@ def make_collector(cfg: NasraConfig, hp: TrainConfig, env, actor, seed: int, **k
 
 
 def vecnorm(env):
-    """The VecNormV2 among an env's transforms (make_env puts one last)."""
-    from torchrl.envs.transforms import VecNormV2
+    """The training env's VecNormV2 (nasra.rl.train.vecnorm_of; imported here, train imports this module)."""
+    from nasra.rl.train import vecnorm_of
 
-    transform = getattr(env, "transform", None)
-    for t in list(transform) if transform is not None and hasattr(transform, "__iter__") else [transform]:
-        if isinstance(t, VecNormV2):
-            return t
-    raise ValueError("the training env has no VecNormV2 transform")
+    return vecnorm_of(env)
 
 
 class RemoteCollector(Collector):
@@ -98,9 +94,10 @@ class RayCollection:
             **kwargs,
         )  # fmt: skip
         self.collector.update_policy_weights_()  # the first sync (then before every batch)
-        print(f"collector=ray: {c.num_collectors} remote collectors x {hp.num_envs} envs on {ray.cluster_resources().get('CPU', 0):g} cluster CPUs")
-        self.frozen = bool(getattr(vecnorm(env), "frozen", False))  # init=bc: the cloned actor's input scaling stays
-        self._push(vecnorm(env).get_extra_state(), freeze=self.frozen)
+        print(f"collector=ray: {c.num_collectors} remote collectors x {hp.num_envs} envs on {have:g} cluster CPUs")
+        vn = vecnorm(env)
+        self.frozen = bool(getattr(vn, "frozen", False))  # init=bc: the cloned actor's input scaling stays
+        self._push(vn.get_extra_state(), freeze=self.frozen)
 
     def _push(self, state: dict, freeze: bool = False) -> None:
         self.collector.map_fn("set_norm_state", list_of_args=[(state, freeze)] * self.collector.num_collectors)

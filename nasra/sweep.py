@@ -84,11 +84,10 @@ def job_cpus() -> int | None:
         return None
     target = str(OmegaConf.select(hc, "launcher._target_") or "")
     if target.endswith("JoblibLauncher"):
-        from joblib import cpu_count
+        from joblib import cpu_count, effective_n_jobs
 
         cores = cpu_count()
-        n = int(OmegaConf.select(hc, "launcher.n_jobs") or -1)
-        n = cores + 1 + n if n < 0 else n
+        n = effective_n_jobs(int(OmegaConf.select(hc, "launcher.n_jobs") or -1))
         jobs = int(os.environ.get(JOBS_ENV, "0") or 0)
         if jobs > 0:
             n = min(n, jobs)

@@ -252,7 +252,7 @@ def test_ray_multirun_on_a_local_cluster(tmp_path, ray_cluster):
     assert out.count("(_run_job pid=") >= 2  # the evals printed from Ray worker processes
     runs = runs_in(db)
     assert sorted(runs["tag:nasra.controller"]) == ["hold", "random"] and set(runs["tag:nasra.sweep"]) == {str(sweep)}
-    assert sorted(p.name for p in sweep.glob("*/trials.parquet")) and not (ray_cwd / "runs").exists()
+    assert len(list(sweep.glob("*/trials.parquet"))) == 2 and not (ray_cwd / "runs").exists()
 
 
 def test_ray_launcher_without_a_cluster_is_one_line(tmp_path):

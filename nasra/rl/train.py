@@ -1,7 +1,7 @@
-"""`nasra train controller=<ppo|ppo_bc|sac|sac_bc>`: the loop every algorithm shares (TorchRL's example
+"""`nasra train controller=<ppo|ppo_bc|bc_dagger|sac>`: the loop every algorithm shares (TorchRL's example
 order: models -> env -> Collector -> learner -> logger -> loop), with checkpoints, resume, MLflow and the
 periodic deterministic evaluation. The algorithm-specific updates are nasra.rl.ppo and nasra.rl.sac;
-init=bc clones the actor on `nasra demos` first (nasra.rl.bc)."""
+init=bc clones the actor on `nasra demos` first (nasra.rl.bc), init=policy starts from a trained policy."""
 
 from __future__ import annotations
 
