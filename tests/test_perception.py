@@ -88,7 +88,9 @@ def test_obs_other_than_the_part_pose_is_the_state_obs(cfg_factory, pointcloud_t
     b, _ = pointcloud_task.reset(4)
     for k in ("q", "qd", "f_ext", "tactile", "tcp_pos", "target_pos", "part_extent"):
         np.testing.assert_array_equal(a[s[k]], b[s[k]])
-    assert not np.array_equal(a[s["part_pos"]], b[s["part_pos"]])
+    true = pointcloud_task.data.xpos[pointcloud_task.ids.part_body]
+    np.testing.assert_allclose(b[s["part_pos"]], true, atol=0.005)  # the camera's estimate of the same part
+    np.testing.assert_allclose(a[s["part_pos"]], true, atol=0.01)  # the noisy true pose (std 2 mm)
 
 
 def test_in_hand_fit_recovers_an_offset_prior(pointcloud_task):

@@ -88,8 +88,9 @@ class ResNet50Encoder:
         from nasra.cli import UserError
 
         tv = import_torchvision()
-        torch.manual_seed(seed)
-        net = tv.models.resnet50(weights=None)
+        with torch.random.fork_rng():  # the seeded init must not reseed the caller's (training) stream
+            torch.manual_seed(seed)
+            net = tv.models.resnet50(weights=None)
         self.source = "random init (perception.pretrained=false)"
         if pretrained:
             path = find_weights(weights)

@@ -161,7 +161,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
 
     def save_snapshot() -> None:
         """The policy at this point (small: what acting needs), kept for learning curves of later evals."""
-        state = {**policy_state(actor, env, cfg, hp), "frames": frames, "elapsed_s": elapsed(), "seed": cfg.seed}
+        state = {**policy_state(actor, env, cfg, hp), "frames": frames, "elapsed_s": elapsed(), "seed": cfg.seed, "mlflow_run_id": run.info.run_id}
         checkpoint.save(state, run_dir / SNAPSHOTS / f"policy_{frames:08d}.pt")
 
     def save_checkpoint(ckpt_name: str) -> Path:

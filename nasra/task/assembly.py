@@ -278,14 +278,12 @@ class AssemblyTask:
             part_pos, yaw = self.perception.observe(d, tcp, tactile)
         geom = self.cell.geometry
         target = self.cell.seat_pos + rest[4:7]
-        obs = np.concatenate(
+        latent = [self.perception.latent] if self.perception is not None and self.perception.latent is not None else []
+        return np.concatenate(
             [q, qd, f_ext, tactile, self.prev_action, tcp, rot, part_pos, [np.cos(yaw), np.sin(yaw)],
              [geom.radius, geom.height], target, part_pos - tcp, target - part_pos,
-             [self.step_count / self.max_steps]]
+             [self.step_count / self.max_steps], *latent], dtype=np.float32,
         )  # fmt: skip
-        if self.perception is not None and self.perception.latent is not None:
-            obs = np.concatenate([obs, self.perception.latent])
-        return obs.astype(np.float32)
 
     def _info(self, terms: dict | None, collision: float, assembly: float) -> dict:
         d = self.data
