@@ -43,3 +43,37 @@ def test_grasp_contacts_are_not_collisions():
     rec = run_episode(task, make_controller(cfg), seed=1, on_step=lambda t, info: grip.append(t.meter.fingers_on_part()))
     assert rec["success"] and max(grip) >= 2  # the part was held by two or more fingers
     assert rec["peak_impact_force_n"] < 5.0
+
+
+def test_open_loop_substeps_are_the_mj_step_loop_bit_for_bit():
+    """A held command's substeps run in one mujoco.rollout call; the same episode stepped by a Python
+    loop of mj_step (with pushes and noise on) gives the same state exactly and the same peak forces."""
+    cfg = compose_config("sim", ["perturbation.rate_hz=2.0"])
+    fast, loop = AssemblyTask(cfg), AssemblyTask(cfg)
+    fast.reset(3)
+    loop.reset(3)
+    rng = np.random.default_rng(0)
+    jac = np.zeros((6, fast.model.nv))
+    touched = 0
+    for _ in range(80):  # the tool driven down into the table, with random wrist motion and alpha
+        mujoco.mj_jacSite(fast.model, fast.data, jac[:3], jac[3:], fast.ids.tcp)
+        j = jac[:, :6]
+        qd = j.T @ np.linalg.solve(j @ j.T + 1e-4 * np.eye(6), np.array([0, 0, -0.2, *rng.uniform(-0.5, 0.5, 3)]))
+        cmd = Command(rng.uniform(), rng.uniform(), qd=qd)
+        _, _, term, _, info = fast.step(cmd)
+        m, d = loop.model, loop.data
+        loop.drive.apply(d, cmd.alpha, cmd.closure)
+        loop.servo.command_velocity(d, cmd.qd)
+        loop.pushes.apply(d.xfrc_applied, d.time)
+        peak = 0.0
+        for _ in range(loop.substeps):
+            mujoco.mj_step(m, d)
+            loop.meter.sample()
+            peak = max(peak, loop.meter.collision)
+        assert np.array_equal(fast.data.qpos, d.qpos) and np.array_equal(fast.data.qvel, d.qvel)
+        assert np.array_equal(fast.data.sensordata, d.sensordata) and fast.data.time == d.time
+        assert info["collision_force"] == pytest.approx(peak, rel=1e-9, abs=1e-9)
+        touched += peak > 1.0
+        if term:
+            break
+    assert touched > 0  # the comparison covered contact forces, not only free motion

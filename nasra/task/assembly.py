@@ -18,6 +18,7 @@ from nasra.control.hybrid import ArmServo, Command
 from nasra.perception import latent_shape, make_perception
 from nasra.sim.cell import BuiltCell, build_cell
 from nasra.sim.gripper import GripperDrive, grasp_tcp_z
+from nasra.sim.substeps import OpenLoopSubsteps
 from nasra.task import rewards
 from nasra.task.metrics import ContactMeter, tilt_deg
 from nasra.task.uncertainty import PushSchedule, randomize_part, trial_streams
@@ -82,6 +83,7 @@ class AssemblyTask:
         self.alpha_range = (cfg.gripper.alpha_min, cfg.gripper.alpha_max)
         self.reach_only = cfg.cell.task == "reach"
         self.perception = make_perception(cfg)  # None for perception=state (noisy true poses)
+        self.open_loop = OpenLoopSubsteps(self.substeps)
         self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
@@ -150,15 +152,15 @@ class AssemblyTask:
         t_start = d.time
         meter, law, step = self.meter, cmd.torque_law, mujoco.mj_step
         step_collision = step_assembly = 0.0
-        for _ in range(self.substeps):
-            if law is not None:
+        if law is None:  # the command is held: all substeps in one C call
+            step_collision, step_assembly = meter.sample_substeps(self.open_loop.run(m, d))
+        else:  # a torque law closes the loop at every physics step
+            for _ in range(self.substeps):
                 self.servo.command_torque(d, law(d))
-            step(m, d)
-            meter.sample()
-            if meter.collision > step_collision:
-                step_collision = meter.collision
-            if meter.assembly > step_assembly:
-                step_assembly = meter.assembly
+                step(m, d)
+                meter.sample()
+                step_collision = max(step_collision, meter.collision)
+                step_assembly = max(step_assembly, meter.assembly)
         self.step_count += 1
         self.peak_collision = max(self.peak_collision, step_collision)
         self.peak_assembly = max(self.peak_assembly, step_assembly)

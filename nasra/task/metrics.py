@@ -86,6 +86,19 @@ class ContactMeter:
         self.collision += self.a * (c - self.collision)
         self.assembly += self.a * (a - self.assembly)
 
+    def sample_substeps(self, sensordata: np.ndarray) -> tuple[float, float]:
+        """sample() for each row of a (substeps x nsensordata) record in turn; the peak filtered
+        collision and assembly forces over these substeps (zero if none is positive)."""
+        raw = np.abs(sensordata[:, self.window]) @ self.weights.T
+        a, c, s = self.a, self.collision, self.assembly
+        peak_c = peak_s = 0.0
+        for raw_c, raw_s in raw.tolist():
+            c += a * (raw_c - c)
+            s += a * (raw_s - s)
+            peak_c, peak_s = max(peak_c, c), max(peak_s, s)
+        self.collision, self.assembly = c, s
+        return peak_c, peak_s
+
     def fingers_on_part(self, min_force: float = 0.05) -> int:
         """Number of distinct fingers pressing on the part now."""
         per_finger = self.finger_weights @ np.abs(self.view)
