@@ -195,7 +195,7 @@ class ReportConfig:
 
     out_dir: str = "reports"  # the files land here, all together, once every one is made
     controllers: list[str] = field(default_factory=lambda: ["pid_rigid", "impedance_soft", "ppo"])  # Table 1 rows, in order
-    extras: list[str] = field(default_factory=lambda: ["bc_dagger", "ppo_bc", "sac"])  # extra, labelled rows: shown when an eval exists
+    extras: list[str] = field(default_factory=lambda: ["ppo_in_hand", "bc_dagger", "ppo_bc", "sac"])  # extra, labelled rows: shown when an eval exists
     # explicit eval runs, object set -> controller -> MLflow run id; null: the latest FINISHED eval by start time
     eval_runs: dict[str, dict[str, str | None]] = field(
         default_factory=lambda: {objs: {"pid_rigid": None, "impedance_soft": None, "ppo": None} for objs in ("seen", "unseen")}
@@ -259,6 +259,7 @@ class TrainConfig:
     bc_lr: float = 1.0e-3  # bc: Adam learning rate
     bc_batch: int = 512  # bc: minibatch size
     critic_warmup_iters: int = 0  # iterations that train only the critic(s) (after bc: keep the cloned actor)
+    in_hand_starts: float = 0.0  # curriculum: fraction of training episodes that start with the part grasped (evals never)
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
 
 
@@ -398,6 +399,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
            f"perception={c.perception.kind} renders, and Mesa's software GL segfaulted with two rendering threads in one process: "
            "set env_threads=1 and env_workers=<processes>")  # fmt: skip
     _check(0 < hp.gamma <= 1, "controller.hparams.gamma", "must lie in (0, 1]")
+    _check(0 <= hp.in_hand_starts <= 1, "controller.hparams.in_hand_starts", "must lie in [0, 1]")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")
     else:

@@ -18,7 +18,7 @@ from nasra.config import NasraConfig
 from nasra.evaluate import TRIALS_FILE
 
 OBJECT_SETS = ("seen", "unseen")
-LABELS = {"pid_rigid": "PID-Rigid", "impedance_soft": "Impedance-Soft", "ppo": "NASRA", "bc_dagger": "BC + DAgger (extra)",
+LABELS = {"pid_rigid": "PID-Rigid", "impedance_soft": "Impedance-Soft", "ppo": "NASRA", "ppo_in_hand": "PPO + in-hand starts (extra)", "bc_dagger": "BC + DAgger (extra)",
           "ppo_bc": "PPO + BC init (extra)", "sac": "SAC (extra)"}  # fmt: skip
 REWARD_METRIC, SUCCESS_METRIC = "train/episode_reward", "train/success_rate"
 

@@ -21,10 +21,11 @@ INFO_KEYS = ("success", "collision_force", "alpha", "held")
 
 
 class BatchedAssemblyEnv(EnvBase):
-    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0):
+    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0, in_hand_starts: float = 0.0):
         super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
         self.cfg = cfg
         self.num_envs = num_envs
+        self.in_hand_starts = in_hand_starts  # fraction of episodes that start with the part grasped (a curriculum)
         self.scale = action_scale(cfg_action_dim(cfg), joint_speed_scale)
         self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
         task = self.tasks[0]
@@ -66,9 +67,9 @@ class BatchedAssemblyEnv(EnvBase):
             for f in [pool.submit(fn, idx) for pool, idx in zip(self.pools, idx_sets, strict=True)]:
                 f.result()
 
-    def _reset_some(self, idx: np.ndarray, seeds: np.ndarray) -> None:
-        for i, s in zip(idx, seeds, strict=True):
-            obs, _ = self.tasks[i].reset(int(s))
+    def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, in_hand: np.ndarray) -> None:
+        for i, s, h in zip(idx, seeds, in_hand, strict=True):
+            obs, _ = self.tasks[i].reset(int(s), in_hand=bool(h))
             self.obs[i] = obs
             self.info[i] = 0.0
 
@@ -79,8 +80,9 @@ class BatchedAssemblyEnv(EnvBase):
             mask = np.ones(self.num_envs, dtype=bool)
         idx = np.flatnonzero(mask)
         seeds = self.seed_rng.integers(0, 2**31 - 1, size=idx.size)  # drawn in env order: deterministic
-        by_chunk = [(idx[np.isin(idx, c)], seeds[np.isin(idx, c)]) for c in self.chunks]
-        self._map(lambda pair: self._reset_some(*pair), by_chunk)
+        in_hand = self.seed_rng.random(idx.size) < self.in_hand_starts if self.in_hand_starts > 0 else np.zeros(idx.size, dtype=bool)
+        by_chunk = [(idx[m], seeds[m], in_hand[m]) for m in (np.isin(idx, c) for c in self.chunks)]
+        self._map(lambda args: self._reset_some(*args), by_chunk)
         self.term[:] = False
         self.trunc[:] = False
         return self._out(reward=False)

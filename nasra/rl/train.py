@@ -32,7 +32,7 @@ SNAPSHOTS = "policies"  # run_dir/policies/policy_<frames>.pt at every determini
 
 
 def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
-    base = batched_env(cfg, hp.num_envs, hp.env_threads, hp.env_workers, seed, hp.joint_speed_scale)
+    base = batched_env(cfg, hp.num_envs, hp.env_threads, hp.env_workers, seed, hp.joint_speed_scale, hp.in_hand_starts)
     # RewardSum first: the logged episode reward is Eq. 1's, before the learner's constant scaling
     transforms = Compose(
         RewardSum(),
@@ -43,18 +43,19 @@ def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
     return TransformedEnv(base, transforms)
 
 
-def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0):
+def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0,
+                in_hand_starts: float = 0.0):  # fmt: skip
     """One BatchedAssemblyEnv, or with workers > 1 a TorchRL ParallelEnv of `workers` processes each
     stepping num_envs / workers tasks (batch [workers, num_envs / workers]): processes escape the GIL that
     the threads share for the Python part of a step, but pay ParallelEnv's exchange; `nasra bench` measured
     them slower than 2 threads for state perception (521 vs 722 frames/s), so they serve the rendering
     perceptions, which must render from one thread per process."""
     if workers == 1:
-        return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale)
+        return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale, in_hand_starts=in_hand_starts)
     from torchrl.envs import ParallelEnv
 
     make = [functools.partial(BatchedAssemblyEnv, cfg, num_envs // workers, threads=threads, seed=seed + 7919 * w,
-                              joint_speed_scale=joint_speed_scale) for w in range(workers)]  # fmt: skip
+                              joint_speed_scale=joint_speed_scale, in_hand_starts=in_hand_starts) for w in range(workers)]  # fmt: skip
     return ParallelEnv(workers, make, mp_start_method="spawn")
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from nasra import names
 from nasra.config import NasraConfig
 from nasra.control.hybrid import ArmServo, Command
+from nasra.control.ik import ArmKinematics, tool_down, tool_yaw
 from nasra.perception import latent_shape, make_perception
 from nasra.sim.cell import BuiltCell, build_cell
 from nasra.sim.gripper import GripperDrive, grasp_tcp_z
@@ -87,7 +88,9 @@ class AssemblyTask:
         self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
-    def reset(self, seed: int) -> tuple[np.ndarray, dict]:
+    def reset(self, seed: int, in_hand: bool = False) -> tuple[np.ndarray, dict]:
+        """A new episode from trial seed `seed`; in_hand (training curricula only, never an evaluation):
+        it starts with the part already grasped at its pick pose (see _grasp_at_start)."""
         cfg = self.cfg
         self.seed = seed
         scene, self.noise_rng, push_rng = trial_streams(seed)
@@ -114,10 +117,12 @@ class AssemblyTask:
         self.drive.apply(d, 0.0, 0.0)
         self.servo.command_velocity(d, np.zeros(N_ARM))
         mujoco.mj_forward(m, d)
-        if self.perception is not None:
-            self.perception.reset(m, d, seed, self.cell.geometry)
         self.step_count = 0
         self.prev_action = np.zeros(self.n_action)
+        if in_hand:
+            self._grasp_at_start()
+        if self.perception is not None:
+            self.perception.reset(m, d, seed, self.cell.geometry)
         self.seated_since: float | None = None
         self.success_time: float | None = None
         self.peak_collision = 0.0
@@ -130,6 +135,25 @@ class AssemblyTask:
         self.jac = np.zeros((6, m.nv))
         self.meter.attach(d)
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
+
+    def _grasp_at_start(self, close_steps: int = 8) -> None:
+        """The arm put by IK at the grasp pose over the part (tool down, open fingers around it, at rest),
+        then alpha = closure ramped to 1 over close_steps control steps with the arm servo holding still;
+        no pushes meanwhile. The clock then restarts at zero, and the previous action is the closed grip."""
+        m, d = self.model, self.data
+        arm = ArmKinematics(m)
+        _, rot = arm.update(d.qpos[:N_ARM])
+        d.qpos[:N_ARM] = arm.solve(d.qpos[:N_ARM], self.grasp_point(), tool_down(tool_yaw(rot)), iters=50)
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        lo, hi = self.alpha_range
+        for k in range(1, close_steps + 1):
+            f = k / close_steps
+            self.drive.apply(d, lo + f * (hi - lo), f)
+            self.servo.command_velocity(d, np.zeros(N_ARM))
+            self.open_loop.run(m, d)
+        d.time = 0.0
+        self.prev_action = np.array([0.0] * N_ARM + [1.0] * (self.n_action - N_ARM))
 
     # ------------------------------------------------------------------ step
     def command_from_action(self, action: np.ndarray) -> Command:

@@ -34,3 +34,4 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   bc_lr: 1.0e-3                # bc: Adam learning rate of the cloning
   bc_batch: 512                # bc: minibatch size of the cloning
   critic_warmup_iters: 0       # first iterations that fit only the critic (keeps a cloned actor while the value catches up)
+  in_hand_starts: 0.0          # curriculum: fraction of training episodes that start with the part grasped (evaluation: never)
