@@ -156,10 +156,16 @@ def policy_latency_ms(cfg: NasraConfig, calls: int = 500) -> float:
     task = AssemblyTask(cfg)
     obs, _ = task.reset(0)
     ctrl.reset(task, obs)
+    return median_ms(lambda: ctrl.act(obs, {}), calls)
+
+
+def median_ms(fn, calls: int) -> float:
+    """Median wall time of fn() over `calls` calls after one warm-up call (first render, first forward), ms."""
+    fn()
     times = []
     for _ in range(calls):
         t0 = time.perf_counter()
-        ctrl.act(obs, {})
+        fn()
         times.append(time.perf_counter() - t0)
     return 1e3 * float(np.median(times))
 

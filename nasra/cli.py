@@ -70,14 +70,22 @@ def one_line(e: BaseException) -> str:
     return f"{head} {options[0]}" if options else head
 
 
-def compose_config(config_name: str, overrides: list[str]) -> NasraConfig:
-    """Compose and validate a config without running (used for pre-flight checks and by the API)."""
+def compose_raw(config_name: str, overrides: list[str], hydra_config: bool = False) -> DictConfig:
+    """Hydra's compose of nasra/conf/<config_name>.yaml with overrides, outside a Hydra app (hydra_config:
+    with the `hydra` node, which a sweep's pre-flight reads for its launcher and sweep dir)."""
     from hydra import compose, initialize_config_dir
 
     GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        raw = compose(config_name, overrides=overrides)
-    return load(raw)
+    try:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            return compose(config_name, overrides=overrides, return_hydra_config=hydra_config)
+    finally:
+        GlobalHydra.instance().clear()
+
+
+def compose_config(config_name: str, overrides: list[str]) -> NasraConfig:
+    """Compose and validate a config without running (used for pre-flight checks and by the API)."""
+    return load(compose_raw(config_name, overrides))
 
 
 def _resolve(target: str) -> Callable[[NasraConfig, Path], int | None]:

@@ -144,7 +144,7 @@ def sample_efficiency(path: Path, curves: list, finals: dict[str, tuple[float, i
         lbl = labels.get(cv.controller, cv.controller) if cv.controller not in seen else None
         seen.add(cv.controller)
         success, frames = finals.get(cv.controller, (None, None))
-        at = np.flatnonzero(cv.steps == cv.demo_steps + frames) if frames is not None else []
+        at = np.flatnonzero(cv.steps == cv.demo_steps + frames) if frames is not None else np.zeros(0, int)
         xs, xw = (cv.steps[at[0]], cv.wall_s[at[0]]) if len(at) else (cv.final_steps, cv.final_wall_s)
         for ax, x, xf in ((axes[0], cv.steps, xs), (axes[1], cv.wall_s / 60.0, xw / 60.0)):
             ax.plot(x, 100 * cv.success, color=color(cv.controller), lw=1.2, alpha=0.8, marker=".", ms=4, label=lbl)

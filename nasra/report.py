@@ -180,7 +180,9 @@ def seeds_section(inputs: Inputs, cfg: NasraConfig) -> list[str]:
     (sample std, ddof 1) over the seeds that have both evals. Table 1's row is the shipped policy alone."""
     if not inputs.train:
         return []
-    body, seen, unseen = [], [], []
+    body: list[list] = []
+    seen: list[tuple[str, float, float]] = []  # (training run, success %, peak force N)
+    unseen: list[tuple[str, float, float]] = []
     for t in inputs.train:
         cells = []
         for objects, acc in (("seen", seen), ("unseen", unseen)):

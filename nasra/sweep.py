@@ -131,20 +131,6 @@ def _variants(plain: list[str], sweeps: list[tuple[str, list[str]]]) -> list[lis
     return out
 
 
-def _compose(config_name: str, overrides: list[str]) -> DictConfig:
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
-
-    from nasra.cli import CONF_DIR
-
-    GlobalHydra.instance().clear()
-    try:
-        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-            return compose(config_name, overrides=overrides, return_hydra_config=True)
-    finally:
-        GlobalHydra.instance().clear()
-
-
 def _validate(raw: DictConfig):
     from nasra.config import load
 
@@ -156,14 +142,14 @@ def preflight(command: str, config_name: str, overrides: list[str]) -> None:
     """Compose and validate what `nasra <command> <overrides>` will run, every sweep value included, check
     the tracking store and the launcher. Raises HydraException, OmegaConfBaseException, ConfigError or
     UserError (the CLI prints one line, exit 2)."""
-    from nasra.cli import UserError
+    from nasra.cli import UserError, compose_raw
     from nasra.tracking import check_store
 
     args = [a for a in overrides if a not in ("-m", "--multirun")]
     multirun = len(args) != len(overrides)
     plain, sweeps = _sweep_values(args)
     first = plain + [f"{k}={vs[0]}" for k, vs in sweeps if vs]
-    raw = _compose(config_name, first)
+    raw = compose_raw(config_name, first, hydra_config=True)
     multirun = multirun or _is_multirun(raw.hydra)  # experiment=table1 sets hydra.mode=MULTIRUN
     if sweeps and not multirun:
         k, vs = sweeps[0]
@@ -180,7 +166,7 @@ def preflight(command: str, config_name: str, overrides: list[str]) -> None:
         sweeps += [(k, vs) for k, vs in more]
     for v in _variants(plain, sweeps):
         if v != first:
-            raw = _compose(config_name, v)
+            raw = compose_raw(config_name, v, hydra_config=True)
             _validate(raw)
     jobs = 1
     for _, vs in sweeps:

@@ -3,6 +3,7 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 from gymnasium.utils.env_checker import check_env
 
 import nasra  # noqa: F401  (registers nasra/Assembly-v0)
@@ -91,3 +92,40 @@ def test_truncation_at_horizon_not_termination():
     task.reset(0)
     flags = [task.step(task.command_from_action(np.zeros(7)))[2:4] for _ in range(10)]
     assert flags[-1] == (False, True) and all(f == (False, False) for f in flags[:-1])
+
+
+def _lift(task: AssemblyTask, steps: int = 15) -> tuple[float, int]:
+    """Raise the tool at 0.1 m/s with the grip closed; (rise of the part in m, steps it was held)."""
+    import mujoco
+
+    from nasra.control.hybrid import Command
+
+    z0 = task.data.xpos[task.ids.part_body][2]
+    jac = np.zeros((6, task.model.nv))
+    held = 0
+    for _ in range(steps):
+        mujoco.mj_jacSite(task.model, task.data, jac[:3], jac[3:], task.ids.tcp)
+        j = jac[:, :6]
+        qd = j.T @ np.linalg.solve(j @ j.T + 1e-4 * np.eye(6), np.array([0, 0, 0.1, 0, 0, 0]))
+        _, _, _, _, info = task.step(Command(task.alpha_range[1], 1.0, qd=qd))
+        held += info["held"]
+    return task.data.xpos[task.ids.part_body][2] - z0, held
+
+
+def test_in_hand_start_holds_the_part_and_the_curriculum_mixes_starts():
+    from nasra.envs.torchrl_env import BatchedAssemblyEnv
+
+    cfg = compose_config("sim", [])
+    task = AssemblyTask(cfg)
+    for seed in (0, 1, 3):  # housing, gear, shaft
+        obs, _ = task.reset(seed, in_hand=True)
+        assert obs[task.layout.slices()["prev_action"]][6] == 1.0  # the closed grip is the previous action
+        rise, held = _lift(task)
+        assert rise > 0.04 and held == 15 and task.peak_collision < 1.0  # lifted 6 cm with the hand, no collision
+        task.reset(seed)
+        assert abs(_lift(task)[0]) < 0.002  # a normal start: the hand rises alone
+    env = BatchedAssemblyEnv(cfg, 8, seed=0, in_hand_starts=0.5)
+    action = torch.zeros(8, 7)
+    action[:, 6] = 1.0
+    held = env.step(env.reset().set("action", action))["next", "held"].sum()
+    assert 0 < held < 8  # some episodes start grasped, some do not

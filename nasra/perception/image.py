@@ -20,7 +20,7 @@ from nasra import names
 from nasra.config import NasraConfig
 from nasra.perception.camera import RGBDCamera
 from nasra.perception.encoders import ResNet50Encoder, rgbd_unit
-from nasra.perception.segment import random_rectangle
+from nasra.perception.segment import corrupt_depth
 from nasra.sim.parts import PartGeometry
 
 
@@ -63,10 +63,6 @@ class PixelPerception:
 
     def observe(self, data: mujoco.MjData, tcp: np.ndarray, tactile: np.ndarray) -> tuple[np.ndarray, float]:
         rgb, depth = self.camera.render_rgbd(data)
-        if self.depth_std > 0:
-            depth = depth + self.depth_std * self.rng.standard_normal(depth.shape)
-        if self.occlusion > 0 and self.rng.random() < self.occlusion:
-            lost = random_rectangle(self.rng, depth.shape)
-            depth[lost], rgb[lost] = np.inf, 128
+        rgb[corrupt_depth(self.rng, depth, self.depth_std, self.occlusion)] = 128  # a lost rectangle is grey
         self.latent = rgbd_unit(rgb, depth).ravel()
         return np.zeros(3), 0.0

@@ -4,23 +4,11 @@ each perception kind at its resolution, against the paper's 25 Hz (40 ms a step)
 from __future__ import annotations
 
 import copy
-import time
 
-import numpy as np
-
+from nasra.bench import median_ms
 from nasra.config import NasraConfig
 
 CASES = (("state", 0, 0), ("pointcloud", 320, 240), ("pointcloud", 160, 120), ("resnet50", 224, 224), ("cnn", 64, 64))
-
-
-def _median_ms(fn, calls: int) -> float:
-    fn()  # warm-up (first render, first forward)
-    times = []
-    for _ in range(calls):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * float(np.median(times))
 
 
 def perception_latency(cfg: NasraConfig, calls: int = 20) -> list[dict]:
@@ -49,7 +37,7 @@ def perception_latency(cfg: NasraConfig, calls: int = 20) -> list[dict]:
             with torch.inference_mode():
                 actor(td.clone())
 
-        observe_ms, policy_ms = _median_ms(task._observe, calls), _median_ms(policy, calls)
+        observe_ms, policy_ms = median_ms(task._observe, calls), median_ms(policy, calls)
         size = f"{w}x{h}" if w else "-"
         rows.append({"kind": kind, "size": size, "observe_ms": observe_ms, "policy_ms": policy_ms, "total_ms": observe_ms + policy_ms})
     return rows

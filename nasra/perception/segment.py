@@ -101,13 +101,8 @@ class FrameMaker:
         cam = self.camera
         depth, geom = cam.render(data)
         robot = self.robot_geom[geom]
-        lost = np.zeros(depth.shape, bool)
-        if noisy and self.occlusion > 0 and self.rng.random() < self.occlusion:
-            lost = random_rectangle(self.rng, depth.shape)
-            depth[lost] = np.inf
-            robot &= ~lost
-        if noisy and self.depth_std > 0:
-            depth += self.depth_std * self.rng.standard_normal(depth.shape)
+        lost = corrupt_depth(self.rng, depth, self.depth_std, self.occlusion) if noisy else np.zeros(depth.shape, bool)
+        robot &= ~lost
         self._depth = depth
         valid = np.isfinite(depth)
         d = np.where(valid, depth, 0.0)
@@ -118,6 +113,17 @@ class FrameMaker:
         on_fixture = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
         part = valid & ~robot & (heights > self.margin) & (~on_fixture | (depth < self.background - self.margin))
         return Frame(points, heights, part, robot, lost, cam.rays, self.cam_pos, self.cam_mat, cam.intrinsics.f)
+
+
+def corrupt_depth(rng: np.random.Generator, depth: np.ndarray, depth_std: float, occlusion: float) -> np.ndarray:
+    """The noise group on a depth image, in place (the one definition for every rendering perception):
+    with probability `occlusion` one lost rectangle (depth inf), then Gaussian noise of std depth_std
+    on every pixel. Returns the lost-pixel mask."""
+    lost = random_rectangle(rng, depth.shape) if occlusion > 0 and rng.random() < occlusion else np.zeros(depth.shape, bool)
+    depth[lost] = np.inf
+    if depth_std > 0:
+        depth += depth_std * rng.standard_normal(depth.shape)
+    return lost
 
 
 def random_rectangle(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:

@@ -48,8 +48,8 @@ def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, see
     """One BatchedAssemblyEnv, or with workers > 1 a TorchRL ParallelEnv of `workers` processes each
     stepping num_envs / workers tasks (batch [workers, num_envs / workers]): processes escape the GIL that
     the threads share for the Python part of a step, but pay ParallelEnv's exchange; `nasra bench` measured
-    them slower than 2 threads for state perception (521 vs 722 frames/s), so they serve the rendering
-    perceptions, which must render from one thread per process."""
+    them slower than 2 threads for state perception (499 vs 920 frames/s, 32 envs, idle machine), so they
+    serve the rendering perceptions, which must render from one thread per process."""
     if workers == 1:
         return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale, in_hand_starts=in_hand_starts)
     from torchrl.envs import ParallelEnv
@@ -297,6 +297,7 @@ def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainCon
     from nasra.cli import UserError
     from nasra.rl.bc import set_norm
 
+    assert hp.init_policy is not None  # config.validate: init=policy needs the file
     state = checkpoint.load(Path(hp.init_policy))
     ours = {"obs_dim": obs_layout(cfg).dim, "act_dim": action_dim(cfg), "hidden": list(hp.hidden), "latent_shape": list(latent_shape(cfg) or [])}
     theirs = {k: list(state.get(k) or []) if k == "latent_shape" else state.get(k) for k in ours}
