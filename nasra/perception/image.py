@@ -30,39 +30,49 @@ def shared_encoder(weights: str | None, pretrained: bool) -> ResNet50Encoder:
     return ResNet50Encoder(weights, pretrained)
 
 
-class ResNet50Perception:
+class ImagePerception:
+    """The overhead RGB-D camera at the perception's resolution, one GL context per task; subclasses turn
+    each frame into the latent. The part-pose entries of the observation are zero."""
+
     def __init__(self, cfg: NasraConfig):
         p = cfg.perception
         self.camera = RGBDCamera(names.OVERHEAD_CAMERA, p.width, p.height)
-        self.encoder = shared_encoder(p.weights, p.pretrained)
         self.latent: np.ndarray | None = None
 
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData, seed: int, geometry: PartGeometry) -> None:
         self.camera.bind(model)
 
     def observe(self, data: mujoco.MjData, tcp: np.ndarray, tactile: np.ndarray) -> tuple[np.ndarray, float]:
-        rgb, depth = self.camera.render_rgbd(data)
-        self.latent = self.encoder.encode(rgb, depth)
+        self.latent = self.encode(*self.camera.render_rgbd(data))
         return np.zeros(3), 0.0
 
+    def encode(self, rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
 
-class PixelPerception:
+
+class ResNet50Perception(ImagePerception):
+    def __init__(self, cfg: NasraConfig):
+        super().__init__(cfg)
+        self.encoder = shared_encoder(cfg.perception.weights, cfg.perception.pretrained)
+
+    def encode(self, rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
+        return self.encoder.encode(rgb, depth)
+
+
+class PixelPerception(ImagePerception):
     """`perception=cnn`: the RGB-D frame at the cnn's resolution, with depth noise and occlusion (a lost
     rectangle: no depth, grey colour), flattened into the observation."""
 
     def __init__(self, cfg: NasraConfig):
-        p, nz = cfg.perception, cfg.noise
-        self.camera = RGBDCamera(names.OVERHEAD_CAMERA, p.width, p.height)
+        super().__init__(cfg)
+        nz = cfg.noise
         self.depth_std = nz.depth if cfg.noise_enabled else 0.0
         self.occlusion = nz.occlusion if cfg.noise_enabled else 0.0
-        self.latent: np.ndarray | None = None
 
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData, seed: int, geometry: PartGeometry) -> None:
-        self.camera.bind(model)
+        super().reset(model, data, seed, geometry)
         self.rng = np.random.default_rng([seed, 0x9E4D])  # own stream: the other sensor noise as with state
 
-    def observe(self, data: mujoco.MjData, tcp: np.ndarray, tactile: np.ndarray) -> tuple[np.ndarray, float]:
-        rgb, depth = self.camera.render_rgbd(data)
+    def encode(self, rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
         rgb[corrupt_depth(self.rng, depth, self.depth_std, self.occlusion)] = 128  # a lost rectangle is grey
-        self.latent = rgbd_unit(rgb, depth).ravel()
-        return np.zeros(3), 0.0
+        return rgbd_unit(rgb, depth).ravel()
