@@ -42,7 +42,7 @@ class Frame:
     part: np.ndarray
     robot: np.ndarray
     lost: np.ndarray
-    rays: np.ndarray  # camera-frame rays (H, W, 3)
+    world_rays: np.ndarray  # each pixel's ray in the world frame (H, W, 3), unit depth
     cam_pos: np.ndarray
     cam_mat: np.ndarray
     f: float
@@ -60,8 +60,7 @@ class Frame:
         if r0 >= r1 or c0 >= c1:
             return None
         sl = (slice(r0, r1), slice(c0, c1))
-        rays = self.rays[sl].reshape(-1, 3) @ self.cam_mat.T
-        return self.cam_pos, rays, self.part[sl].ravel(), self.robot[sl].ravel(), self.lost[sl].ravel()
+        return self.cam_pos, self.world_rays[sl].reshape(-1, 3), self.part[sl].ravel(), self.robot[sl].ravel(), self.lost[sl].ravel()
 
 
 class FrameMaker:
@@ -112,7 +111,7 @@ class FrameMaker:
         x, y = points[..., 0], points[..., 1]
         on_fixture = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
         part = valid & ~robot & (heights > self.margin) & (~on_fixture | (depth < self.background - self.margin))
-        return Frame(points, heights, part, robot, lost, cam.rays, self.cam_pos, self.cam_mat, cam.intrinsics.f)
+        return Frame(points, heights, part, robot, lost, self.world_rays, self.cam_pos, self.cam_mat, cam.intrinsics.f)
 
 
 def corrupt_depth(rng: np.random.Generator, depth: np.ndarray, depth_std: float, occlusion: float) -> np.ndarray:
