@@ -120,4 +120,6 @@ class BatchedAssemblyEnv(EnvBase):
         for pool in self.pools:
             pool.shutdown()
         self.pools = []
+        for task in self.tasks:
+            task.close()
         super().close(**kwargs)

@@ -42,6 +42,9 @@ class ImagePerception:
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData, seed: int, geometry: PartGeometry) -> None:
         self.camera.bind(model)
 
+    def close(self) -> None:
+        self.camera.close()
+
     def observe(self, data: mujoco.MjData, tcp: np.ndarray, tactile: np.ndarray) -> tuple[np.ndarray, float]:
         self.latent = self.encode(*self.camera.render_rgbd(data))
         return np.zeros(3), 0.0

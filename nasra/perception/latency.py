@@ -38,6 +38,7 @@ def perception_latency(cfg: NasraConfig, calls: int = 20) -> list[dict]:
                 actor(td.clone())
 
         observe_ms, policy_ms = median_ms(task._observe, calls), median_ms(policy, calls)
+        task.close()
         size = f"{w}x{h}" if w else "-"
         rows.append({"kind": kind, "size": size, "observe_ms": observe_ms, "policy_ms": policy_ms, "total_ms": observe_ms + policy_ms})
     return rows

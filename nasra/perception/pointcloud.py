@@ -146,6 +146,9 @@ class PointCloudPerception:
         self.last: Estimate | None = None
         self.latent = None  # no image latent in the observation
 
+    def close(self) -> None:
+        self.frames.camera.close()
+
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData, seed: int, geometry: PartGeometry) -> None:
         """Per episode: bind the new model, calibrate (table plane, fixture background); the part's CAD
         footprint radius and height come from its geometry (the baselines know it too)."""

@@ -155,6 +155,11 @@ class AssemblyTask:
         d.time = 0.0
         self.prev_action = np.array([0.0] * N_ARM + [1.0] * (self.n_action - N_ARM))
 
+    def close(self) -> None:
+        """Free the perception's GL context (rendering perceptions); the task can still step, not render."""
+        if self.perception is not None:
+            self.perception.close()
+
     # ------------------------------------------------------------------ step
     def command_from_action(self, action: np.ndarray) -> Command:
         """Policy action -> Command: [-1, 1] joint velocities scaled to the speed limits, alpha in
