@@ -142,7 +142,8 @@ def test_missing_gl_context_is_one_clear_error(monkeypatch):
 def test_missing_gl_library_names_the_packages():
     env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}  # mujoco set it for EGL in this process
     env["MUJOCO_GL"] = "osmesa"
-    out = subprocess.run([sys.executable, "-c", "import nasra"], env=env, capture_output=True, text=True)
+    code = "from nasra.perception.camera import gl_context; gl_context(8, 8)"  # PyOpenGL < 4 fails at import, >= 4 here
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert out.returncode != 0 and "libosmesa6" in out.stderr.strip().splitlines()[-1]
 
 

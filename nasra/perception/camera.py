@@ -9,6 +9,7 @@ outputs. Rendering is headless: MUJOCO_GL=egl (set by nasra/__init__.py) or osme
 
 from __future__ import annotations
 
+import ctypes.util
 import os
 from dataclasses import dataclass
 from typing import Any
@@ -47,15 +48,21 @@ def backproject(depth: np.ndarray, rays: np.ndarray, cam_pos: np.ndarray, cam_ma
     return (depth[:, None] * rays) @ cam_mat.T + cam_pos
 
 
+GL_LIBRARIES = {"egl": "EGL", "osmesa": "OSMesa"}  # MUJOCO_GL backend -> the shared library it loads
+
+
 def gl_context(width: int, height: int):
     """A headless GL context, or UserError naming the packages to install (instead of a crash inside GL)."""
     from nasra.cli import UserError
 
+    backend = os.environ.get("MUJOCO_GL", "egl")
+    library = GL_LIBRARIES.get(backend)
+    if library is not None and ctypes.util.find_library(library) is None:  # PyOpenGL >= 4 loads it only when first called
+        raise UserError(f"no headless GL context with MUJOCO_GL={backend}: lib{library} is not installed; {GL_HELP}")
     try:
         ctx = mujoco.GLContext(width, height)
         ctx.make_current()
     except Exception as e:  # the GL loaders raise ImportError, RuntimeError or their own errors
-        backend = os.environ.get("MUJOCO_GL", "egl")
         raise UserError(f"no headless GL context with MUJOCO_GL={backend} ({type(e).__name__}: {e}); {GL_HELP}") from None
     return ctx
 
