@@ -7,7 +7,7 @@
 # Writes runs/demos/<name>_x{0..4}, runs/train/<name>_bc_r{0..4}, runs/train/<name> and the stage times
 # (seconds, wall clock) to runs/train/<name>_times.txt.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+[ -d nasra/conf ] || { echo "bc_pipeline.sh: run it from the repository root" >&2; exit 2; }
 name=${1:?usage: bash scripts/bc_pipeline.sh <out name> [train overrides...]}; shift
 times=runs/train/${name}_times.txt; mkdir -p runs/train; : > "$times"
 stage() { local label=$1; shift; local t0=$SECONDS; "$@"; echo "$label $((SECONDS - t0))" >> "$times"; }
