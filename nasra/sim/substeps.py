@@ -4,7 +4,7 @@ A Python loop over mj_step leaves and re-enters the interpreter, and hands the G
 substep: with two threads stepping different environments most of that handover is waiting. One
 rollout call per control step runs all substeps in C with the GIL released. It steps the task's own
 MjData from its current state and warm start, with its ctrl and xfrc_applied held, so the trajectory is
-the loop's, bit for bit (tests/test_substeps.py); the sensor data of every substep comes back for the
+the loop's, bit for bit (tests/test_metrics.py); the sensor data of every substep comes back for the
 contact meter. Rollout clears the data's warning counters and zeroes the user inputs it is not given
 (qfrc_applied, mocap, eq_active, userdata), none of which the task uses.
 """
