@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from nasra.config import NasraConfig, default_workers
 from nasra.control import make_controller
-from nasra.rollout import run_episode
+from nasra.rollout import ALPHA_PHASES, run_episode
 from nasra.stats import bootstrap_mean, wilson
 from nasra.sweep import job_cpus
 from nasra.task.assembly import AssemblyTask
@@ -26,6 +26,7 @@ TRIALS_FILE = "trials.parquet"
 COLUMNS = [
     "trial", "seed", "controller", "objects", "part", "kind", "success", "cycle_time_s", "peak_impact_force_n",
     "assembly_force_n", "safety_index", "failure_reason", "return", "steps", "sim_time_s",
+    *(f"alpha_{ph}" for ph in ALPHA_PHASES),
 ]  # fmt: skip
 
 _worker: dict[str, Any] = {}
@@ -96,6 +97,8 @@ def summarize(df: pd.DataFrame, f_limit: float) -> dict[str, float]:
         "safety_ci_low": s_lo,
         "safety_ci_high": s_hi,
         "mean_return": float(df["return"].mean()) if n else float("nan"),
+        # the stiffness profile: per phase, the mean over the trials that were in it of their mean alpha there
+        **{c: float(df[c].mean()) for c in (f"alpha_{ph}" for ph in ALPHA_PHASES) if c in df},
     }
 
 
@@ -107,7 +110,14 @@ def format_summary(name: str, objects: str, s: dict[str, float]) -> str:
         f"  cycle time  {s['cycle_time_s']:5.2f} s  (successes; bootstrap 95 %: {s['cycle_time_ci_low']:.2f}-{s['cycle_time_ci_high']:.2f})\n"
         f"  peak impact {s['peak_force_mean_n']:5.1f} N  mean (95 %: {s['peak_force_ci_low']:.1f}-{s['peak_force_ci_high']:.1f}), p95 {s['peak_force_p95_n']:.1f} N\n"
         f"  safety idx  {s['safety_index']:5.3f}    max(0, 1 - F_peak / F_limit), trial mean"
+        + alpha_line(s)
     )
+
+
+def alpha_line(s: dict[str, float]) -> str:
+    """The summary's stiffness profile line (empty for trials tables from before it was recorded)."""
+    cells = [f"{ph} {s[f'alpha_{ph}']:.2f}" for ph in ALPHA_PHASES if f"alpha_{ph}" in s]
+    return "\n  alpha       " + " | ".join(cells) + "  (mean stiffness by task phase)" if cells else ""
 
 
 def _check_resume(df: pd.DataFrame, cfg: NasraConfig, controller_name: str, path: Path) -> None:

@@ -26,6 +26,7 @@ from omegaconf import OmegaConf
 
 from nasra.config import NasraConfig, load
 from nasra.evaluate import summarize
+from nasra.rollout import ALPHA_PHASES
 from nasra.report_inputs import LABELS, OBJECT_SETS, EvalRun, Inputs, gather, label, missing_message
 from nasra.stats import discordant, mcnemar_exact, mcnemar_midp, wilcoxon_paired, wilson
 
@@ -206,6 +207,21 @@ def seeds_section(inputs: Inputs, cfg: NasraConfig) -> list[str]:
             "Each seed's policy evaluated on the same trial seeds (evals tagged `nasra.train_run`); the std is the sample std over seeds."]  # fmt: skip
 
 
+def alpha_section(rows: list[dict]) -> list[str]:
+    """The stiffness profile of each row (its eval's alpha_<phase> columns; evals recorded before them are left out):
+    does a policy go compliant on approach and stiff in transport, as the paper's Fig. 3 claims?"""
+    def cell(v: float | None) -> str:
+        return f"{v:.2f}" if v is not None and np.isfinite(v) else "—"
+
+    body = [[r["label"], *(cell(r.get(f"alpha_{ph}")) for ph in ALPHA_PHASES)] for r in rows if any(f"alpha_{ph}" in r for ph in ALPHA_PHASES)]
+    if not body:
+        return []
+    return ["", "## Stiffness α by task phase (seen parts)", "", _md_table(["Controller", *ALPHA_PHASES], body), "",
+            "Per trial, the mean α the controller chose in each phase (`AssemblyTask.phase()`: approach until the part is held, "
+            "transport, insert within 3 cm of the seat, release after it is seated); then the mean over the trials that were in "
+            "that phase (`nasra.rollout.run_episode`); — : no trial reached it."]  # fmt: skip
+
+
 def write_table1(stage: Path, rows: list[dict], tests: list[dict], cfg: NasraConfig, banner: str, inputs: Inputs) -> None:
     f_limit = cfg.cell.f_limit_n
     header = ["Controller", "Success % [95 % CI]", "paper", "Cycle time s [95 % CI]", "paper", "Peak impact N [95 % CI]", "paper",
@@ -246,6 +262,7 @@ def write_table1(stage: Path, rows: list[dict], tests: list[dict], cfg: NasraCon
         ]
         if not all(t["same_parts"] for t in tests):
             md.append("\n**Warning**: some paired seeds drew different parts: the runs were not made with the same eval config.")
+    md += alpha_section(rows)
     md += seeds_section(inputs, cfg)
     (stage / "table1.md").write_text("\n".join(md) + "\n")
 

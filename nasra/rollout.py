@@ -14,18 +14,27 @@ from nasra.task.assembly import AssemblyTask
 from nasra.task.metrics import safety_index
 
 
+ALPHA_PHASES = ("approach", "transport", "insert", "release")  # AssemblyTask.phase() before success
+
+
 def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[AssemblyTask, dict], None] | None = None) -> dict:
     """One episode of a controller on the task; returns the per-trial record (the eval's too)."""
     obs, info = task.reset(seed)
     controller.reset(task, obs)
     ret, steps, term, trunc = 0.0, 0, False, False
+    alpha_sum, alpha_n = dict.fromkeys(ALPHA_PHASES, 0.0), dict.fromkeys(ALPHA_PHASES, 0)
     while not (term or trunc):
+        phase = info["phase"]  # the phase in which this step's alpha is chosen
         obs, r, term, trunc, info = task.step(controller.act(obs, info))
+        if phase in alpha_sum:
+            alpha_sum[phase] += info["stiffness"]
+            alpha_n[phase] += 1
         ret += r
         steps += 1
         if on_step is not None:
             on_step(task, info)
     success = bool(info["is_success"])
+    alpha = {f"alpha_{ph}": alpha_sum[ph] / alpha_n[ph] if alpha_n[ph] else float("nan") for ph in ALPHA_PHASES}
     return {
         "seed": seed,
         "part": info["part"],
@@ -39,6 +48,7 @@ def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[As
         "return": float(ret),
         "steps": steps,
         "sim_time_s": float(info["sim_time"]),
+        **alpha,  # mean stiffness over the steps taken in each task phase (nan: the trial never was in it)
     }
 
 

@@ -51,6 +51,17 @@ def test_expert_seats_a_part_open_and_soft_on_approach_jammed_while_holding(cfg_
     assert np.abs(labels_arr[:, :6]).max() <= 1.0
 
 
+def test_trial_record_gives_the_stiffness_profile_by_phase(cfg_factory):
+    """The eval's alpha_<phase> columns: the reactive expert is soft and open on approach (alpha 0 but for
+    its closing ramp), jammed while it carries and inserts (alpha 1), opening once the part is seated."""
+    task, ex = _expert(cfg_factory)
+    rec = run_episode(task, ex, 2_000_002)
+    assert rec["success"]
+    assert rec["alpha_approach"] < 0.3
+    assert rec["alpha_transport"] > 0.95 and rec["alpha_insert"] > 0.9  # below 1: the ramps at the grasp and the release
+    assert rec["alpha_release"] < rec["alpha_insert"]  # it opens to let go
+
+
 def test_reactive_labels_are_a_function_of_the_observation(cfg_factory):
     """What makes it clonable: a fresh reactive expert (other episode, no history) labels a recorded
     observation exactly as the one that produced it; the planner's hidden state makes its labels differ."""

@@ -84,7 +84,8 @@ def nasra_like(base: pd.DataFrame, success: list[bool], cycle: list[float], forc
 def synthetic(controller: str, success: list[bool], cycle: list[float], force: list[float]) -> pd.DataFrame:
     n = len(success)
     base = pd.DataFrame({"trial": range(n), "seed": range(n), "objects": "seen", "part": (["gear", "shaft", "housing"] * n)[:n],
-                         "assembly_force_n": 0.0, "steps": 10, "sim_time_s": 0.4})  # fmt: skip
+                         "assembly_force_n": 0.0, "steps": 10, "sim_time_s": 0.4,
+                         **{c: np.nan for c in COLUMNS if c.startswith("alpha_")}})  # fmt: skip
     base["kind"] = base["part"]
     return nasra_like(base, success, cycle, force).assign(controller=controller)
 
@@ -199,6 +200,14 @@ def test_table1_and_unseen_equal_the_numbers_recomputed_from_the_trials(store, t
     assert pid["success"].all()
     pid_line = next(ln for ln in md.splitlines() if ln.startswith("| PID-Rigid | 3 |"))
     assert "| 0 / 1 | 1.000 | 0.500 |" in pid_line
+
+    # the stiffness profile: each row's alpha by phase, recomputed from its trials; the rigid baseline stiffer than the soft one
+    profile = md.split("## Stiffness α by task phase (seen parts)", 1)[1].split("\n## ", 1)[0]
+    for c, lbl in (("pid_rigid", "PID-Rigid"), ("impedance_soft", "Impedance-Soft")):
+        approach = trials_of(s, runs[f"{c}/seen"])["alpha_approach"]
+        assert approach.notna().all() and f"| {lbl} | {approach.mean():.2f} |" in profile
+    pid_a, soft_a = (trials_of(s, runs[f"{c}/seen"])["alpha_approach"].mean() for c in ("pid_rigid", "impedance_soft"))
+    assert pid_a > soft_a + 0.5
 
     # NASRA across training seeds: each seed's own evals, then mean ± sample std over the seeds
     seeds = md.split("## NASRA across training seeds", 1)[1]
