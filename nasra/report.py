@@ -26,8 +26,8 @@ from omegaconf import OmegaConf
 
 from nasra.config import NasraConfig, load
 from nasra.evaluate import summarize
-from nasra.rollout import ALPHA_PHASES
 from nasra.report_inputs import LABELS, OBJECT_SETS, EvalRun, Inputs, gather, label, missing_message
+from nasra.rollout import ALPHA_PHASES
 from nasra.stats import discordant, mcnemar_exact, mcnemar_midp, wilcoxon_paired, wilson
 
 # Table 1 and section 5.3 of the paper

@@ -13,7 +13,6 @@ from nasra.sim.cell import build_spec
 from nasra.task.assembly import AssemblyTask
 from nasra.task.metrics import safety_index
 
-
 ALPHA_PHASES = ("approach", "transport", "insert", "release")  # AssemblyTask.phase() before success
 
 
