@@ -7,6 +7,8 @@ gripper gains) per control step; then bare mj_step replays that record from the 
 
 from __future__ import annotations
 
+import importlib.util
+
 import time
 from pathlib import Path
 from typing import Any
@@ -172,6 +174,10 @@ def median_ms(fn, calls: int) -> float:
 
 def main(cfg: NasraConfig, run_dir: Path) -> int:
     b = cfg.bench
+    if "sb3" in b.sections and importlib.util.find_spec("stable_baselines3") is None:  # say so before minutes of other sections
+        from nasra.cli import UserError
+
+        raise UserError("bench section sb3 needs Stable-Baselines3: pip install -e '.[bench]' (or leave sb3 out of bench.sections)")
     if "physics" in b.sections:
         physics_table(cfg)
     if "env" in b.sections:
