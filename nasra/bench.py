@@ -8,7 +8,6 @@ gripper gains) per control step; then bare mj_step replays that record from the 
 from __future__ import annotations
 
 import importlib.util
-
 import time
 from pathlib import Path
 from typing import Any

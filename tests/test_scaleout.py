@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -207,6 +208,11 @@ def ray_cluster():
     if not RAY.exists():
         pytest.skip("Ray cannot start: the ray CLI is not installed (pip install 'nasra[dist]')")
     port = free_port()
+    # Ray >= 2.59 refuses an unauthenticated cluster: this one gets its own token, which the launcher's and the
+    # collector's clients (this process and its children) read from the environment; older Ray ignores both
+    auth = {"RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": secrets.token_hex(16)}
+    saved = {k: os.environ.get(k) for k in auth}
+    os.environ.update(auth)
     tmp = Path(tempfile.mkdtemp(prefix="nray", dir="/tmp"))  # short: Ray's socket paths must fit 107 bytes
     log_path = tmp / "ray_start.log"
     log = open(log_path, "w")  # noqa: SIM115
@@ -222,6 +228,11 @@ def ray_cluster():
             time.sleep(1)
         yield f"127.0.0.1:{port}", tmp
     finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
         try:
             os.killpg(proc.pid, signal.SIGTERM)
             proc.wait(timeout=5)
