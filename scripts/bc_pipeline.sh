@@ -4,7 +4,7 @@
 # followed by a clone on all demos so far), then controller=ppo_bc on all five demo sets.
 #   bash scripts/bc_pipeline.sh <out name> [overrides for the final nasra train ...]
 # e.g. bash scripts/bc_pipeline.sh w2c controller.name=ppo_bc_w2c reward.w2=1e-3 seed=6
-# Writes runs/demos/<name>_x{0..4}, runs/train/<name>_bc_r{0..4}, runs/train/<name> and the stage times
+# Writes runs/demos/<name>_x{0..4}, runs/train/<name>_bc_r{0..3}, runs/train/<name> and the stage times
 # (seconds, wall clock) to runs/train/<name>_times.txt.
 set -euo pipefail
 [ -d nasra/conf ] || { echo "bc_pipeline.sh: run it from the repository root" >&2; exit 2; }
