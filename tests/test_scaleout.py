@@ -210,9 +210,9 @@ def ray_cluster():
     port = free_port()
     # Ray >= 2.59 refuses an unauthenticated cluster: this one gets its own token, which the launcher's and the
     # collector's clients (this process and its children) read from the environment; older Ray ignores both
-    auth = {"RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": secrets.token_hex(16)}
-    saved = {k: os.environ.get(k) for k in auth}
-    os.environ.update(auth)
+    env = pytest.MonkeyPatch()
+    env.setenv("RAY_AUTH_MODE", "token")
+    env.setenv("RAY_AUTH_TOKEN", secrets.token_hex(16))
     tmp = Path(tempfile.mkdtemp(prefix="nray", dir="/tmp"))  # short: Ray's socket paths must fit 107 bytes
     log_path = tmp / "ray_start.log"
     log = open(log_path, "w")  # noqa: SIM115
@@ -228,11 +228,7 @@ def ray_cluster():
             time.sleep(1)
         yield f"127.0.0.1:{port}", tmp
     finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        env.undo()
         try:
             os.killpg(proc.pid, signal.SIGTERM)
             proc.wait(timeout=5)
