@@ -17,7 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
 INITS = ("scratch", "bc", "policy")
-EXPERTS = ("reactive", "planner")
+EXPERTS = ("reactive", "planner", "teacher")
 COLLECTORS = ("local", "ray")
 PERCEPTIONS = ("state", "pointcloud", "resnet50", "cnn")
 
@@ -253,12 +253,13 @@ class TrainConfig:
     eval_trials: int = 20
     eval_seed: int = 1_000_000
     init: str = "scratch"  # scratch (the paper); bc: behaviour cloning on recorded demos first; policy: start from init_policy
-    init_policy: str | None = None  # policy: a trained policy or checkpoint file (its actor and observation normalization)
+    init_policy: str | None = None  # policy: a trained policy or checkpoint file (its actor and observation normalization); bc: clone starting from it
     demos: list[str] = field(default_factory=list)  # bc: `nasra demos` run dirs; empty: the latest under runs/demos
     bc_epochs: int = 30  # bc: passes over the demonstrations
     bc_lr: float = 1.0e-3  # bc: Adam learning rate
     bc_batch: int = 512  # bc: minibatch size
     critic_warmup_iters: int = 0  # iterations that train only the critic(s) (after bc: keep the cloned actor)
+    init_alpha: float | None = None  # scratch: the initial mode of alpha (None: 0.5, the middle of its bounds)
     in_hand_starts: float = 0.0  # curriculum: fraction of training episodes that start with the part grasped (evals never)
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
 
@@ -293,7 +294,8 @@ class DemosConfig:
     """`nasra demos`: scripted demonstrations for the warm start (nasra/rl/demos.py); the expert is
     `controller` (pid_rigid) re-expressed in the policy's 7-D action space."""
 
-    expert: str = "reactive"  # reactive: observation-only phases (nasra.rl.reactive); planner: PID-Rigid's planner
+    expert: str = "reactive"  # reactive: observation-only phases (nasra.rl.reactive); planner: PID-Rigid's planner; teacher: demos.teacher
+    teacher: str | None = None  # teacher: a trained state policy (file, run dir, MLflow id) acting on the privileged observation
     episodes: int = 500
     seed: int = 2_000_000  # episode i uses seed + i: apart from the evals (0..) and training evals (1e6..)
     joint_speed_scale: float = 0.5  # policy action 1.0 = this fraction of the speed limit; must match the policy's
@@ -390,6 +392,8 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     _check(hp.total_frames > 0 or hp.init == "bc", "controller.hparams.total_frames", "must be > 0 (0 only with init=bc: cloning alone)")
     _check(hp.init != "policy" or (hp.init_policy is not None and os.path.isfile(hp.init_policy)), "controller.hparams.init_policy",
            f"init=policy needs a policy file, got {hp.init_policy}")  # fmt: skip
+    _check(hp.init_alpha is None or 0.0 < hp.init_alpha < 1.0, "controller.hparams.init_alpha", f"a value in (0, 1), got {hp.init_alpha}")
+    _check(hp.init_policy is None or os.path.isfile(hp.init_policy), "controller.hparams.init_policy", f"no policy file {hp.init_policy}")
     positive = ("num_envs", "frames_per_batch") + (("epochs", "minibatch_size") if isinstance(hp, PPOConfig) else ("batch_size", "buffer_size", "updates_per_frame"))
     for k in positive:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")

@@ -167,6 +167,26 @@ def test_demos_bc_dagger_and_sac_smoke_runs_end_to_end(tmp_path):
     assert list(pd.read_parquet(ev / "trials.parquet")["controller"]) == ["sac", "sac"]
 
 
+def test_a_student_cloned_from_its_teacher_starts_as_the_teacher(tmp_path, capsys):
+    """demos.expert=teacher labels with a trained policy; init=bc with init_policy=<that policy> clones from its
+    weights and keeps its normalization, so on the teacher's own (state) view the clone's error starts at zero,
+    while a clone from scratch on the same labels starts far off."""
+    teacher = "reports/policy/ppo_bc_w2c.pt"
+    demos = tmp_path / "demos"
+    _cli(tmp_path, "demos", "demos.expert=teacher", f"demos.teacher={teacher}", "demos.episodes=2", "demos.workers=1",
+         "demos.keep_failed=true", "debug=smoke", f"hydra.run.dir={demos}")  # fmt: skip
+    errors = {}
+    for name, extra in (("student", [f"controller.hparams.init_policy={teacher}"]), ("scratch", [])):
+        capsys.readouterr()
+        _cli(tmp_path, "train", "controller=bc_dagger", *SMOKE, f"controller.hparams.demos=[{demos}]", "controller.hparams.bc_epochs=1",
+             *extra, f"hydra.run.dir={tmp_path / name}")  # fmt: skip
+        line = next(x for x in capsys.readouterr().out.splitlines() if "mean |mode - demo|" in x)
+        errors[name] = float(line.split("mean |mode - demo|")[1].split("->")[0])
+    assert errors["student"] < 1e-3 < 0.05 < errors["scratch"], errors
+    start = checkpoint.load(Path(teacher))
+    torch.testing.assert_close(checkpoint.load(tmp_path / "student" / "policy.pt")["obs_loc"], start["obs_loc"])
+
+
 def test_planner_expert_refuses_a_torque_controller(cfg_factory):
     cfg = cfg_factory("demos", ["controller=impedance_soft", "demos.expert=planner"])
     with pytest.raises(ValueError, match="pid_rigid"):

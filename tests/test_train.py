@@ -9,7 +9,7 @@ import torch
 
 from nasra.cli import main
 from nasra.rl import checkpoint
-from nasra.rl.models import make_actor
+from nasra.rl.models import make_actor, set_initial_alpha
 
 SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
 
@@ -77,6 +77,23 @@ def test_action_bounds_hold():
     assert (a[:, :6] >= -1).all() and (a[:, :6] <= 1).all()
     assert (a[:, 6] >= 0).all() and (a[:, 6] <= 1).all()
     assert a[:, 6].std() > 0.1  # it does explore alpha
+
+
+@pytest.mark.parametrize("state_scale", [False, True])  # PPO's head, SAC's (loc and scale)
+def test_initial_alpha_sets_the_grip_mode_and_leaves_the_joints(state_scale):
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    torch.manual_seed(0)
+    actor = make_actor(60, 7, [64, 64], init_log_std=-1.0, state_scale=state_scale)
+    obs = TensorDict(observation=torch.randn(512, 60), batch_size=[512])
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        before = actor(obs.clone())["action"]
+        set_initial_alpha(actor, 7, 0.75)
+        after = actor(obs.clone())["action"]
+    assert abs(float(before[:, 6].mean()) - 0.5) < 0.1
+    assert abs(float(after[:, 6].mean()) - 0.75) < 0.05
+    torch.testing.assert_close(after[:, :6], before[:, :6])
 
 
 @pytest.mark.slow

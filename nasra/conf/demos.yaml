@@ -18,7 +18,9 @@ defaults:
   - debug: null
 seed: 0
 demos:
-  expert: reactive       # reactive: phases read off the observation (nasra/rl/reactive.py); planner: PID-Rigid's planner (controller=pid_rigid)
+  expert: reactive       # reactive: phases read off the observation (nasra/rl/reactive.py); planner: PID-Rigid's planner (controller=pid_rigid);
+                         # teacher: the policy demos.teacher on the privileged (perception=state) observation, to distil it into a vision student
+  teacher: null          # teacher: a trained state policy (file, training run dir or MLflow run id)
   episodes: 500          # expert episodes (episode i uses seed demos.seed + i)
   seed: 2000000          # apart from the evals' seeds 0.. and the training evals' 1000000..
   joint_speed_scale: 0.5 # must match controller.hparams.joint_speed_scale of the policy trained on them

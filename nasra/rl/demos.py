@@ -1,12 +1,15 @@
 """Demonstrations for the warm start, recorded in the policy's own action space.
 
-Two demonstrators share `ActionSpaceExpert`: each labels a step with the 7-D action [joint velocities /
+Three demonstrators share `ActionSpaceExpert`: each labels a step with the 7-D action [joint velocities /
 (speed limit * joint_speed_scale), alpha] and executes it through task.command_from_action exactly as the
 policy's action would be, so a demonstration is something the policy can reproduce, clipping included.
 Under the paper coupling the closure *is* alpha (open and compliant on approach, closed and jammed while
 holding).
 - `demos.expert=reactive` (the default, nasra.rl.reactive.ReactiveExpert): phases read off the observation.
 - `demos.expert=planner` (`CoupledExpert`): PID-Rigid's planner and joint PID, its closure as alpha.
+- `demos.expert=teacher` (`TeacherExpert`): a trained state policy (`demos.teacher`) acting on the privileged
+  observation, the step as perception=state sees it, while the recorded observation is the task's own (e.g.
+  perception=pointcloud): DAgger rounds with it distil the state policy into a vision student.
 
 `record` rolls the expert out (optionally in shadow mode beside a learner, DAgger-style: the learner acts
 with probability 1 - beta, the expert's label is stored either way) and keeps successful episodes.
@@ -80,6 +83,26 @@ class CoupledExpert(ActionSpaceExpert):
         return self.label(cmd.qd, float(np.clip((cmd.closure - self.alpha_lo) / self.alpha_span, 0.0, 1.0)))
 
 
+class TeacherExpert(ActionSpaceExpert):
+    """A trained policy on `task.privileged_obs` (noisy true poses), labelling what the student should do."""
+
+    def __init__(self, checkpoint: str, joint_speed_scale: float):
+        from nasra.rl.policy import PPOController
+
+        super().__init__(joint_speed_scale)
+        self.teacher = PPOController(name="teacher", checkpoint=checkpoint, deterministic=True)
+        if not np.allclose(self.teacher.scale, action_scale(7, joint_speed_scale)):
+            raise ValueError(f"demos.teacher acts at joint_speed_scale {self.teacher.scale[0]}, demos.joint_speed_scale is {joint_speed_scale}")
+        self.name = "teacher"
+
+    def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
+        super().reset(task, obs)
+        self.teacher.reset(task, task.privileged_obs)
+
+    def action(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        return self.teacher.action(self.task.privileged_obs)
+
+
 def rollout(task: AssemblyTask, expert: ActionSpaceExpert, seed: int, learner=None, beta: float = 1.0) -> tuple[np.ndarray, np.ndarray, bool]:
     """One episode; returns (observations, expert labels, success). With a learner, the executed action
     is the learner's with probability 1 - beta at each step (seeded by the trial), the label always the expert's."""
@@ -100,12 +123,17 @@ def rollout(task: AssemblyTask, expert: ActionSpaceExpert, seed: int, learner=No
 
 
 def make_expert(cfg: NasraConfig) -> ActionSpaceExpert:
-    """demos.expert=reactive (observation-only phases, nasra.rl.reactive) or planner (PID-Rigid's planner)."""
+    """demos.expert=reactive (observation-only phases, nasra.rl.reactive), teacher (a trained state policy on
+    the privileged observation) or planner (PID-Rigid's planner)."""
     from nasra.control import make_controller
     from nasra.rl.reactive import ReactiveExpert
 
     if cfg.demos.expert == "reactive":
         return ReactiveExpert(cfg.demos.joint_speed_scale)
+    if cfg.demos.expert == "teacher":
+        if not cfg.demos.teacher:
+            raise ValueError("demos.expert=teacher needs demos.teacher=<policy file, training run dir or MLflow run id>")
+        return TeacherExpert(cfg.demos.teacher, cfg.demos.joint_speed_scale)
     base = make_controller(cfg)
     if not isinstance(base, PidRigid):
         raise ValueError(f"demos.expert=planner needs controller=pid_rigid (joint-velocity commands), not {base.name}")

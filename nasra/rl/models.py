@@ -88,6 +88,15 @@ def make_actor(obs_dim: int, act_dim: int, hidden: list[int], init_log_std: floa
     )
 
 
+def set_initial_alpha(actor: ProbabilisticActor, act_dim: int, alpha: float) -> None:
+    """Bias the loc head so that the mode of the gripper entries (action 6:, bounds [0, 1]) starts near alpha
+    instead of the bounds' middle; the joint entries are untouched. The actor's last Linear is the loc head
+    (SAC's: loc, then scale)."""
+    head = [m for m in actor.modules() if isinstance(m, nn.Linear)][-1]
+    with torch.no_grad():
+        head.bias[6:act_dim] = math.atanh(2.0 * alpha - 1.0)  # TanhNormal on [0, 1]: mode = (tanh(loc) + 1) / 2
+
+
 def make_critic(obs_dim: int, hidden: list[int], latent: tuple[int, ...] | None = None) -> ValueOperator:
     net = _mlp(obs_dim, latent, out_features=1, num_cells=list(hidden), activation_class=nn.Tanh)
     return ValueOperator(net, in_keys=["observation"])

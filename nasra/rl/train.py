@@ -22,7 +22,7 @@ from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, train_h
 from nasra.envs.torchrl_env import BatchedAssemblyEnv
 from nasra.perception import latent_shape
 from nasra.rl import checkpoint
-from nasra.rl.models import make_actor
+from nasra.rl.models import make_actor, set_initial_alpha
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
 from nasra.task.assembly import action_dim, obs_layout
@@ -128,6 +128,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     env = make_env(cfg, hp, env_seed)
     obs_dim, act_dim, latent = obs_layout(cfg).dim, action_dim(cfg), latent_shape(cfg)
     actor = make_actor(obs_dim, act_dim, hp.hidden, hp.init_log_std, state_scale=hp.algorithm == "sac", latent=latent)
+    if hp.init_alpha is not None:
+        set_initial_alpha(actor, act_dim, hp.init_alpha)
     with torch.no_grad():  # materialize lazy pieces and the normalizer's keys
         example = env.reset()
         actor(example)
@@ -269,7 +271,9 @@ def batch_metrics(data: TensorDict) -> dict[str, float]:
 
 
 def warm_start(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> tuple[list[tuple[int, float, float]], list[dict]]:
-    """init=bc: the demonstrations set (and freeze) the observation normalization, then the actor is cloned."""
+    """init=bc: the demonstrations set (and freeze) the observation normalization, then the actor is cloned.
+    With init_policy, the clone starts from that policy's actor and keeps its normalization (a student
+    distilled from a teacher's labels starts as the teacher: demos.expert=teacher)."""
     from nasra.cli import UserError
     from nasra.rl.bc import clone, set_obs_stats
     from nasra.rl.demos import load_demos
@@ -281,7 +285,10 @@ def warm_start(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) ->
     if obs.shape[1] != obs_layout(cfg).dim or action.shape[1] != action_dim(cfg):
         raise UserError(f"demos have {obs.shape[1]}-D observations and {action.shape[1]}-D actions; this task needs other sizes")
     vn = vecnorm_of(env)
-    set_obs_stats(vn, obs)
+    if hp.init_policy:
+        start_from_policy(actor, env, cfg, hp)
+    else:
+        set_obs_stats(vn, obs)
     obs_norm = (torch.as_tensor(obs) - vn.loc["observation"]) / vn.scale["observation"]
     print(f"behaviour cloning: {len(obs)} samples from {', '.join(m['dir'] for m in metas)}, {hp.bc_epochs} epochs")
     log = []
@@ -297,7 +304,7 @@ def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainCon
     from nasra.cli import UserError
     from nasra.rl.bc import set_norm
 
-    assert hp.init_policy is not None  # config.validate: init=policy needs the file
+    assert hp.init_policy is not None  # config.validate: init=policy needs the file (init=bc: optional)
     state = checkpoint.load(Path(hp.init_policy))
     ours = {"obs_dim": obs_layout(cfg).dim, "act_dim": action_dim(cfg), "hidden": list(hp.hidden), "latent_shape": list(latent_shape(cfg) or [])}
     theirs = {k: list(state.get(k) or []) if k == "latent_shape" else state.get(k) for k in ours}

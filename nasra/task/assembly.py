@@ -302,18 +302,24 @@ class AssemblyTask:
         mujoco.mj_kinematics(self.model, kin)
         tcp = kin.site_xpos[self.ids.tcp].copy()
         rot = kin.site_xmat[self.ids.tcp].reshape(3, 3)[:, :2].T.ravel()
-        if self.perception is None:
-            part_pos = d.xpos[self.ids.part_body] + rest[0:3]
-            yaw = _yaw(d.xquat[self.ids.part_body]) + rest[3]
-        else:
-            part_pos, yaw = self.perception.observe(d, tcp, tactile)
-        geom = self.cell.geometry
+        true_pos = d.xpos[self.ids.part_body] + rest[0:3]  # what perception=state observes (noisy true pose)
+        true_yaw = _yaw(d.xquat[self.ids.part_body]) + rest[3]
         target = self.cell.seat_pos + rest[4:7]
-        latent = [self.perception.latent] if self.perception is not None and self.perception.latent is not None else []
+        own = [q, qd, f_ext, tactile, self.prev_action, tcp, rot]
+        # privileged_obs: this step as perception=state sees it (same noise draw), a teacher's input (demos.expert=teacher)
+        self.privileged_obs = self._compose(own, tcp, true_pos, true_yaw, target, [])
+        if self.perception is None:
+            return self.privileged_obs
+        part_pos, yaw = self.perception.observe(d, tcp, tactile)
+        latent = [self.perception.latent] if self.perception.latent is not None else []
+        return self._compose(own, tcp, part_pos, yaw, target, latent)
+
+    def _compose(self, own: list, tcp: np.ndarray, part_pos: np.ndarray, yaw: float, target: np.ndarray, latent: list) -> np.ndarray:
+        """The flat observation (ObsLayout order): the robot's own sensing, then the part and seat poses."""
+        geom = self.cell.geometry
         return np.concatenate(
-            [q, qd, f_ext, tactile, self.prev_action, tcp, rot, part_pos, [np.cos(yaw), np.sin(yaw)],
-             [geom.radius, geom.height], target, part_pos - tcp, target - part_pos,
-             [self.step_count / self.max_steps], *latent], dtype=np.float32,
+            [*own, part_pos, [np.cos(yaw), np.sin(yaw)], [geom.radius, geom.height], target, part_pos - tcp,
+             target - part_pos, [self.step_count / self.max_steps], *latent], dtype=np.float32,
         )  # fmt: skip
 
     def _info(self, terms: dict | None, collision: float, assembly: float) -> dict:

@@ -21,6 +21,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   max_grad_norm: 0.5           # gradient clipping
   hidden: [256, 256]           # MLP widths of actor and critic
   init_log_std: -1.0           # initial log std of the action distribution (before tanh)
+  init_alpha: null             # initial mode of alpha (null: 0.5, the middle of [0, 1]); e.g. 0.75 starts with a grip that holds a part
   reward_scale: 0.1            # the learner sees Eq. 1's reward times this (returns of order 10, not 100)
   joint_speed_scale: 0.5       # policy action 1.0 = this fraction of the pi rad/s joint speed limit
   checkpoint_every_frames: 100000  # atomic checkpoint period
@@ -28,7 +29,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   eval_trials: 20              # fixed trials of that evaluation (seeds eval_seed + i)
   eval_seed: 1000000           # far from the 500-trial eval's seeds 0..499
   init: scratch                # scratch: the paper's PPO from scratch; bc: clone the actor on demonstrations first; policy: start from init_policy
-  init_policy: null            # policy: a trained policy file (actor + observation normalization), e.g. to fine-tune under another perception
+  init_policy: null            # policy: a trained policy file (actor + observation normalization), e.g. to fine-tune under another perception; bc: the clone starts from it and keeps its normalization
   demos: []                    # bc: `nasra demos` run dirs (aggregated); empty: the latest runs/demos/*
   bc_epochs: 30                # bc: passes over the demonstrations
   bc_lr: 1.0e-3                # bc: Adam learning rate of the cloning
