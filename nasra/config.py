@@ -170,6 +170,7 @@ class PerceptionConfig:
     kind: str = "state"  # state: noisy true poses; pointcloud: part pose from the overhead depth camera; resnet50 | cnn: an image latent (nasra/perception)
     width: int = 320  # rendered image size, pixels (at most the model's 640x480 offscreen buffer)
     height: int = 240
+    held_z: bool = True  # pointcloud: correct a held part's height from its top face seen past the palm (false: carried rigidly, as before 2026-12-15)
     weights: str | None = None  # resnet50: a torchvision ResNet-50 state dict; None: the torch hub cache
     pretrained: bool = True  # resnet50: false runs the frozen network from a seeded random init
 

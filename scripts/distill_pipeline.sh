@@ -6,14 +6,15 @@
 # Round r = 1..ROUNDS (default 4): the student of round r-1 (round 1: the teacher itself) acts on its own
 # observation in EPISODES (default 300) episodes, every step labelled by the teacher from the privileged
 # state view (demos.beta=0: the teacher never acts); then a clone that starts from the teacher's weights and
-# normalization, on all rounds so far. Writes runs/demos/<name>_d<r>, runs/train/<name>_r<r> and the stage
+# normalization, on all rounds so far, BC_EPOCHS (default 30) passes at Adam lr BC_LR (default 1e-4: small steps
+# from a trained policy; 1e-3, the cloning default from scratch, first undoes the teacher). Writes runs/demos/<name>_d<r>, runs/train/<name>_r<r> and the stage
 # times (seconds, wall clock) to runs/train/<name>_times.txt.
 set -euo pipefail
 [ -d nasra/conf ] || { echo "distill_pipeline.sh: run it from the repository root" >&2; exit 2; }
 name=${1:?usage: bash scripts/distill_pipeline.sh <out name> <teacher policy> [overrides...]}
 teacher=${2:?usage: bash scripts/distill_pipeline.sh <out name> <teacher policy> [overrides...]}; shift 2
 [ -f "$teacher" ] || { echo "distill_pipeline.sh: no teacher policy file $teacher" >&2; exit 2; }
-rounds=${ROUNDS:-4}; episodes=${EPISODES:-300}
+rounds=${ROUNDS:-4}; episodes=${EPISODES:-300}; bc_lr=${BC_LR:-1e-4}; bc_epochs=${BC_EPOCHS:-30}
 times=runs/train/${name}_times.txt; mkdir -p runs/train; : > "$times"
 stage() { local label=$1; shift; local t0=$SECONDS; "$@"; echo "$label $((SECONDS - t0))" >> "$times"; }
 learner=$teacher; demos=""
@@ -22,7 +23,7 @@ for r in $(seq 1 "$rounds"); do
     demos.keep_failed=true demos.episodes="$episodes" demos.seed=$((4000000 + r * 100000)) "$@" hydra.run.dir=runs/demos/${name}_d$r
   demos="${demos:+$demos,}runs/demos/${name}_d$r"
   stage clone_r$r nasra train controller=bc_dagger controller.name="$name" controller.hparams.init_policy="$teacher" \
-    "controller.hparams.demos=[$demos]" controller.hparams.env_threads=1 "$@" hydra.run.dir=runs/train/${name}_r$r
+    "controller.hparams.demos=[$demos]" controller.hparams.bc_lr="$bc_lr" controller.hparams.bc_epochs="$bc_epochs" controller.hparams.env_threads=1 "$@" hydra.run.dir=runs/train/${name}_r$r
   learner=runs/train/${name}_r$r/policy.pt
 done
 awk '{s += $2} END {print "total", s}' "$times" >> "$times"

@@ -116,8 +116,10 @@ def test_tracker_rules():
     assert tr.update(None, tcp, held=True)[0][0] == 0.12  # grasped: carried with the tool from here
     moved = tcp + [0.05, 0.0, 0.1]
     np.testing.assert_allclose(tr.update(None, moved, held=True)[0], [0.17, 0.0, 0.1])
-    tr.correct_xy(np.array([0.19, 0.0]), moved)
+    tr.correct(np.array([0.19, 0.0]), slice(0, 2), moved)
     np.testing.assert_allclose(tr.pos[:2], [0.18, 0.0])
+    tr.correct(np.array([0.08]), slice(2, 3), moved)  # the height: the same low-pass
+    np.testing.assert_allclose(tr.pos, [0.18, 0.0, 0.09])
 
 
 def test_occlusion_loses_rectangles_and_the_estimate_survives(cfg_factory):

@@ -12,7 +12,9 @@ The part is hidden under the palm from the approach on and mostly hidden while c
 the last estimate while it is (partly) hidden and not held; once the tactile sensors say two fingers
 hold it, the estimate carried rigidly with the measured tool (TCP) position, its horizontal offset
 corrected every frame by fitting the part's CAD cylinder to the visible sliver of it
-(`fit_held_xy`: the part slides a few millimetres in the closing hand, more than the seats allow).
+(`fit_held_xy`: the part slides a few millimetres in the closing hand, more than the seats allow), and
+its height from the top face seen past the palm (`held_base_z`: a heavy part slips down a centimetre in
+the compliant grip, and a tool that believes it higher never lets it go on the seat).
 The seat pose stays the fixture's calibrated pose (the task's observation, with its own noise).
 """
 
@@ -93,6 +95,16 @@ def fit_held_xy(frame: Frame, prior: np.ndarray, radius: float, height: float, s
     return best(best(prior[:2], search, 0.002), 0.002, 0.0005)
 
 
+def held_base_z(frame: Frame, prior: np.ndarray, radius: float, height: float, min_points: int = 8) -> float | None:
+    """Base height of a held part of CAD height from the part pixels around `prior` (base centre) that lie
+    in its upper three quarters: mostly its top face seen past the palm, so their median is the top
+    (base = top - height). None when fewer than min_points are seen (a top hidden under the palm)."""
+    pts = frame.points[frame.part]
+    near = np.linalg.norm(pts[:, :2] - prior[:2], axis=1) <= radius + 0.005
+    upper = pts[near & (pts[:, 2] > prior[2] + 0.25 * height), 2]
+    return float(np.median(upper)) - height if len(upper) >= min_points else None
+
+
 class PartTracker:
     """What to report when the part is hidden: see the module docstring."""
 
@@ -121,10 +133,10 @@ class PartTracker:
             self.pos = tcp.copy()
         return self.pos, self.yaw
 
-    def correct_xy(self, xy: np.ndarray, tcp: np.ndarray) -> np.ndarray:
-        """Pull the held part's offset toward a fitted horizontal position (low-passed)."""
+    def correct(self, measured: np.ndarray, axes: slice, tcp: np.ndarray) -> np.ndarray:
+        """Pull the held part's offset toward a measured position on these axes (low-passed)."""
         assert self.offset is not None and self.pos is not None
-        self.offset[:2] += self.gain * (xy - self.pos[:2])
+        self.offset[axes] += self.gain * (measured - self.pos[axes])
         self.pos = tcp + self.offset
         return self.pos
 
@@ -142,6 +154,7 @@ class PointCloudPerception:
             fixture=(np.asarray(cfg.cell.fixture_pos), np.asarray(cfg.cell.fixture_half_size)),
         )
         self.top_band = 0.004 + 3.0 * depth_std
+        self.fit_z = p.held_z
         self.tracker = PartTracker()
         self.last: Estimate | None = None
         self.latent = None  # no image latent in the observation
@@ -172,5 +185,7 @@ class PointCloudPerception:
         if held:
             xy = fit_held_xy(frame, pos, self.radius, self.height)
             if xy is not None:
-                pos = self.tracker.correct_xy(xy, tcp)
+                pos = self.tracker.correct(xy, slice(0, 2), tcp)
+            if self.fit_z and (z := held_base_z(frame, pos, self.radius, self.height)) is not None:
+                pos = self.tracker.correct(np.array([z]), slice(2, 3), tcp)  # the part slips down in the hand
         return pos.copy(), yaw
