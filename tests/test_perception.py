@@ -273,3 +273,23 @@ def test_teacher_sees_the_state_view_of_a_pointcloud_step(cfg_factory, pointclou
         np.testing.assert_array_equal(label, same.action(a))
         a, *_ = state.step(state.command_from_action(label * same.scale))
         b, *_ = pointcloud_task.step(pointcloud_task.command_from_action(label * same.scale))
+
+
+@pytest.mark.parametrize("held_z", [True, False])
+def test_a_held_part_that_slipped_is_found_at_its_new_height(pointcloud_task, held_z):
+    """A held housing whose carried estimate is 12 mm too high (it slipped down in the grip): its top face,
+    seen past the palm, pulls the estimate back within 3 mm in a few frames; without held_z it stays off."""
+    task = pointcloud_task
+    task.perception.fit_z = held_z
+    task.reset(0, in_hand=True)
+    assert task.cell.part.name == "housing"
+    still = task.command_from_action(np.array([0.0] * 6 + [1.0]))
+    obs, *_ = task.step(still)
+    assert task.held and task.perception.tracker.offset is not None
+    tracker = task.perception.tracker  # (an in-hand start never saw the part unheld: set its estimate)
+    tracker.offset[2] = task.data.xpos[task.ids.part_body][2] + 0.012 - obs[task.layout.slices()["tcp_pos"]][2]
+    for _ in range(6):
+        obs, *_ = task.step(still)
+    err = obs[task.layout.slices()["part_pos"]][2] - task.data.xpos[task.ids.part_body][2]
+    assert task.held
+    assert (abs(err) < 0.003) if held_z else (err > 0.010), err

@@ -95,14 +95,15 @@ def fit_held_xy(frame: Frame, prior: np.ndarray, radius: float, height: float, s
     return best(best(prior[:2], search, 0.002), 0.002, 0.0005)
 
 
-def held_base_z(frame: Frame, prior: np.ndarray, radius: float, height: float, min_points: int = 8) -> float | None:
-    """Base height of a held part of CAD height from the part pixels around `prior` (base centre) that lie
-    in its upper three quarters: mostly its top face seen past the palm, so their median is the top
-    (base = top - height). None when fewer than min_points are seen (a top hidden under the palm)."""
+def held_base_z(frame: Frame, prior: np.ndarray, radius: float, height: float, top_band: float, min_points: int = 8) -> float | None:
+    """Base height of a held part of CAD height from its pixels within its radius (+5 mm) of `prior`'s
+    axis: their top band (as in estimate_pose) is the top face seen past the palm, base = top - height.
+    None when fewer than min_points are seen (a top hidden under the palm)."""
     pts = frame.points[frame.part]
-    near = np.linalg.norm(pts[:, :2] - prior[:2], axis=1) <= radius + 0.005
-    upper = pts[near & (pts[:, 2] > prior[2] + 0.25 * height), 2]
-    return float(np.median(upper)) - height if len(upper) >= min_points else None
+    z = pts[np.linalg.norm(pts[:, :2] - prior[:2], axis=1) <= radius + 0.005, 2]
+    if len(z) < min_points:
+        return None
+    return float(np.median(z[z >= np.percentile(z, 90) - top_band])) - height
 
 
 class PartTracker:
@@ -186,6 +187,6 @@ class PointCloudPerception:
             xy = fit_held_xy(frame, pos, self.radius, self.height)
             if xy is not None:
                 pos = self.tracker.correct(xy, slice(0, 2), tcp)
-            if self.fit_z and (z := held_base_z(frame, pos, self.radius, self.height)) is not None:
+            if self.fit_z and (z := held_base_z(frame, pos, self.radius, self.height, self.top_band)) is not None:
                 pos = self.tracker.correct(np.array([z]), slice(2, 3), tcp)  # the part slips down in the hand
         return pos.copy(), yaw
