@@ -14,7 +14,8 @@ hold it, the estimate carried rigidly with the measured tool (TCP) position, its
 corrected every frame by fitting the part's CAD cylinder to the visible sliver of it
 (`fit_held_xy`: the part slides a few millimetres in the closing hand, more than the seats allow), and
 its height from the top face seen past the palm (`held_base_z`: a heavy part slips down a centimetre in
-the compliant grip, and a tool that believes it higher never lets it go on the seat).
+the compliant grip, and a tool that believes it higher never lets it go on the seat; parts narrower than
+half the palm, whose top the palm hides, keep the carried height).
 The seat pose stays the fixture's calibrated pose (the task's observation, with its own noise).
 """
 
@@ -155,7 +156,7 @@ class PointCloudPerception:
             fixture=(np.asarray(cfg.cell.fixture_pos), np.asarray(cfg.cell.fixture_half_size)),
         )
         self.top_band = 0.004 + 3.0 * depth_std
-        self.fit_z = p.held_z
+        self.held_z, self.palm_radius = p.held_z, cfg.gripper.palm_radius
         self.tracker = PartTracker()
         self.last: Estimate | None = None
         self.latent = None  # no image latent in the observation
@@ -168,6 +169,9 @@ class PointCloudPerception:
         footprint radius and height come from its geometry (the baselines know it too)."""
         self.frames.reset(model, data, np.random.default_rng([seed, 0x9E4C]))  # own stream: other sensor noise as with state
         self.radius, self.height = geometry.radius, geometry.height
+        # a part narrower than half the palm (the shaft) hides its top under it: what is seen of it held is
+        # its side, whose top band is not its top face, so its carried height is not corrected
+        self.fit_z = self.held_z and self.radius >= 0.5 * self.palm_radius
         self.tracker.reset()
 
     def measure(self, frame: Frame) -> Estimate | None:
