@@ -7,7 +7,8 @@
 # observation in EPISODES (default 300) episodes, every step labelled by the teacher from the privileged
 # state view (demos.beta=0: the teacher never acts); then a clone that starts from the teacher's weights and
 # normalization, on all rounds so far, BC_EPOCHS (default 30) passes at Adam lr BC_LR (default 1e-4: small steps
-# from a trained policy; 1e-3, the cloning default from scratch, first undoes the teacher). Writes runs/demos/<name>_d<r>, runs/train/<name>_r<r> and the stage
+# from a trained policy; on the first round's labels, 1e-3, the default from scratch, took the first epoch's mean
+# |mode - label| from the teacher's 0.020 up to 0.028 and ended at 0.0155, against 0.0144 at 1e-4). Writes runs/demos/<name>_d<r>, runs/train/<name>_r<r> and the stage
 # times (seconds, wall clock) to runs/train/<name>_times.txt.
 set -euo pipefail
 [ -d nasra/conf ] || { echo "distill_pipeline.sh: run it from the repository root" >&2; exit 2; }
