@@ -8,8 +8,9 @@
 # state view (demos.beta=0: the teacher never acts); then a clone that starts from the teacher's weights and
 # normalization, on all rounds so far, BC_EPOCHS (default 30) passes at Adam lr BC_LR (default 1e-4: small steps
 # from a trained policy; on the first round's labels, 1e-3, the default from scratch, took the first epoch's mean
-# |mode - label| from the teacher's 0.020 up to 0.028 and ended at 0.0155, against 0.0144 at 1e-4). Writes runs/demos/<name>_d<r>, runs/train/<name>_r<r> and the stage
-# times (seconds, wall clock) to runs/train/<name>_times.txt.
+# |mode - label| from the teacher's 0.020 up to 0.028 and ended at 0.0155, against 0.0144 at 1e-4).
+# Writes runs/demos/<name>_d<r>, runs/train/<name>_r<r> and the stage times (seconds, wall clock) to
+# runs/train/<name>_times.txt.
 set -euo pipefail
 [ -d nasra/conf ] || { echo "distill_pipeline.sh: run it from the repository root" >&2; exit 2; }
 name=${1:?usage: bash scripts/distill_pipeline.sh <out name> <teacher policy> [overrides...]}
@@ -24,7 +25,8 @@ for r in $(seq 1 "$rounds"); do
     demos.keep_failed=true demos.episodes="$episodes" demos.seed=$((4000000 + r * 100000)) "$@" hydra.run.dir=runs/demos/${name}_d$r
   demos="${demos:+$demos,}runs/demos/${name}_d$r"
   stage clone_r$r nasra train controller=bc_dagger controller.name="$name" controller.hparams.init_policy="$teacher" \
-    "controller.hparams.demos=[$demos]" controller.hparams.bc_lr="$bc_lr" controller.hparams.bc_epochs="$bc_epochs" controller.hparams.env_threads=1 "$@" hydra.run.dir=runs/train/${name}_r$r
+    "controller.hparams.demos=[$demos]" controller.hparams.bc_lr="$bc_lr" controller.hparams.bc_epochs="$bc_epochs" \
+    controller.hparams.env_threads=1 "$@" hydra.run.dir=runs/train/${name}_r$r
   learner=runs/train/${name}_r$r/policy.pt
 done
 awk '{s += $2} END {print "total", s}' "$times" >> "$times"

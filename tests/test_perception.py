@@ -251,7 +251,6 @@ def test_cnn_pixels_show_the_part_and_the_encoder_trains_with_the_policy(cfg_fac
         np.testing.assert_allclose(ctrl.action(obs), actor(td[:1].clone())["action"][0].numpy(), atol=1e-5)
 
 
-
 def test_teacher_sees_the_state_view_of_a_pointcloud_step(cfg_factory, pointcloud_task):
     """demos.expert=teacher: under pointcloud, task.privileged_obs is exactly what perception=state observes
     at the same step of the same trial, and the teacher's label is the state policy's action on it."""
