@@ -391,10 +391,9 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     assert isinstance(hp, PPOConfig | SACConfig)
     _check(hp.init in INITS, "controller.hparams.init", f"unknown init '{hp.init}' (choose from {', '.join(INITS)})")
     _check(hp.total_frames > 0 or hp.init == "bc", "controller.hparams.total_frames", "must be > 0 (0 only with init=bc: cloning alone)")
-    _check(hp.init != "policy" or (hp.init_policy is not None and os.path.isfile(hp.init_policy)), "controller.hparams.init_policy",
-           f"init=policy needs a policy file, got {hp.init_policy}")  # fmt: skip
-    _check(hp.init_alpha is None or 0.0 < hp.init_alpha < 1.0, "controller.hparams.init_alpha", f"a value in (0, 1), got {hp.init_alpha}")
+    _check(hp.init != "policy" or hp.init_policy is not None, "controller.hparams.init_policy", "init=policy needs a policy file, got null")
     _check(hp.init_policy is None or os.path.isfile(hp.init_policy), "controller.hparams.init_policy", f"no policy file {hp.init_policy}")
+    _check(hp.init_alpha is None or 0.0 < hp.init_alpha < 1.0, "controller.hparams.init_alpha", f"a value in (0, 1), got {hp.init_alpha}")
     positive = ("num_envs", "frames_per_batch") + (("epochs", "minibatch_size") if isinstance(hp, PPOConfig) else ("batch_size", "buffer_size", "updates_per_frame"))
     for k in positive:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
