@@ -163,6 +163,7 @@ class RewardConfig:
     w2: float = 1e-4  # weight of ||F_col||^2, the squared collision force (N^2)
     w3: float = 0.01  # weight of ||delta a||^2, the squared action change
     w4: float = 50.0  # weight of I_success, the sparse assembly reward
+    hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
 
 
 @dataclass
@@ -438,7 +439,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
     _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")
     _check(c.cell.seat_clearance >= 0, "cell.seat_clearance", "must be >= 0")
-    for w in ("w1", "w2", "w3", "w4"):
+    for w in ("w1", "w2", "w3", "w4", "hold_potential"):
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     g = c.gripper

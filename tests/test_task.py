@@ -13,7 +13,7 @@ from nasra.task import rewards
 from nasra.task.assembly import AssemblyTask
 
 INFO_KEYS = {"is_success", "collision_force", "stiffness", "closure", "phase", "sim_time",
-             "reward_task", "reward_collision", "reward_smoothness", "reward_success"}  # fmt: skip
+             "reward_task", "reward_collision", "reward_smoothness", "reward_success", "reward_hold_shaping"}  # fmt: skip
 
 
 def test_check_env_passes():
@@ -59,7 +59,7 @@ def test_action_bounds_are_enforced():
 
 def test_eq1_on_hand_built_terms():
     w = RewardConfig(w1=2.0, w2=0.5, w3=3.0, w4=10.0)
-    terms = {"task": -0.3, "collision": 4.0, "smoothness": 0.25, "success": 1.0}
+    terms = {"task": -0.3, "collision": 4.0, "smoothness": 0.25, "success": 1.0, "hold_shaping": 1.0}
     assert rewards.total(w, terms) == pytest.approx(2.0 * -0.3 - 0.5 * 4.0 - 3.0 * 0.25 + 10.0)
     assert rewards.collision_term(3.0) == 9.0
     assert rewards.smoothness_term(np.array([1.0, 0.0]), np.array([0.0, 2.0])) == 5.0
@@ -84,6 +84,27 @@ def test_step_reward_equals_eq1_of_its_terms():
         seat = np.linalg.norm(task.data.xpos[task.ids.part_body] - task.cell.seat_pos)
         grasp = np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
         assert info["reward_task"] == pytest.approx(-(seat + (0 if info["held"] else grasp)))
+
+
+def test_hold_shaping_is_potential_based_and_sums_to_zero_over_a_seated_episode():
+    from nasra.control import make_controller
+
+    cfg = compose_config("eval", ["controller=pid_rigid", "reward.hold_potential=5"])
+    task, ctrl = AssemblyTask(cfg), make_controller(cfg)
+    obs, info = task.reset(0)
+    ctrl.reset(task, obs)
+    shaping, held_before, term, trunc = [], False, False, False
+    while not (term or trunc):
+        obs, r, term, trunc, info = task.step(ctrl.act(obs, info))
+        eq1 = rewards.total(RewardConfig(), {**{k: info[f"reward_{k}"] for k in ("task", "collision", "smoothness", "success")}, "hold_shaping": 0.0})
+        assert r == pytest.approx(eq1 + 5 * info["reward_hold_shaping"])
+        assert info["reward_hold_shaping"] == (0.0 if term else float(info["held"])) - float(held_before)
+        shaping.append(info["reward_hold_shaping"])
+        held_before = info["held"]
+    assert info["is_success"] and shaping.count(1.0) >= 1 and shaping.count(-1.0) >= 1  # grasped, released
+    assert sum(shaping) == 0.0  # telescopes: the episode's return is Eq. 1's
+    obs, info = task.reset(1, in_hand=True)  # a grasped start is already at Phi = 1: no free grasp reward
+    assert task.held and task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]["reward_hold_shaping"] == 0.0
 
 
 def test_truncation_at_horizon_not_termination():

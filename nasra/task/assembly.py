@@ -127,13 +127,12 @@ class AssemblyTask:
         self.success_time: float | None = None
         self.peak_collision = 0.0
         self.peak_assembly = 0.0
-        self.held = False
-        self.ever_held = False
         self.alpha = self.closure = 0.0
         self.qacc_warnings = 0
         self.mass_vec = np.zeros(m.nv)
         self.jac = np.zeros((6, m.nv))
         self.meter.attach(d)
+        self.held = self.ever_held = in_hand and self.meter.fingers_on_part() >= 2
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
     def _grasp_at_start(self, close_steps: int = 8) -> None:
@@ -200,7 +199,7 @@ class AssemblyTask:
             or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
             or not np.isfinite(d.qpos).all()
         )
-        self.held = meter.fingers_on_part() >= 2
+        held_before, self.held = self.held, meter.fingers_on_part() >= 2
         self.ever_held |= self.held
         success = self._update_success(d.time)
         part_pos = d.xpos[self.ids.part_body]
@@ -216,6 +215,7 @@ class AssemblyTask:
             "collision": rewards.collision_term(step_collision),
             "smoothness": rewards.smoothness_term(action, self.prev_action),
             "success": rewards.success_term(success),
+            "hold_shaping": rewards.hold_shaping(held_before, self.held, terminated),
         }
         reward = rewards.total(self.cfg.reward, terms)
         self.prev_action = action

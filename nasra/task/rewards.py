@@ -1,5 +1,6 @@
 """Eq. 1 of the paper, one small function per term:
-R = w1 * R_task - w2 * ||F_col||^2 - w3 * ||delta a||^2 + w4 * I_success."""
+R = w1 * R_task - w2 * ||F_col||^2 - w3 * ||delta a||^2 + w4 * I_success,
+plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly)."""
 
 from __future__ import annotations
 
@@ -29,5 +30,14 @@ def success_term(success: bool) -> float:
     return 1.0 if success else 0.0
 
 
+def hold_shaping(held_before: bool, held_after: bool, terminal: bool) -> float:
+    """Phi(s') - Phi(s) with Phi = 1 while the part is held and Phi(terminal) = 0 (Ng et al. 1999):
+    +1 on the step that grasps, -1 on the step that drops or releases. Potential-based shaping leaves
+    the optimal policy of Eq. 1 unchanged, and over an episode from an unheld start it sums to zero
+    (to -Phi(s_T) at a time-limit truncation), so returns stay comparable with Eq. 1's."""
+    return (0.0 if terminal else float(held_after)) - float(held_before)
+
+
 def total(w: RewardConfig, terms: dict[str, float]) -> float:
-    return w.w1 * terms["task"] - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
+    eq1 = w.w1 * terms["task"] - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
+    return eq1 + w.hold_potential * terms["hold_shaping"]
