@@ -16,6 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
+UNHELD_SEAT = ("current", "at_release")
 INITS = ("scratch", "bc", "policy")
 EXPERTS = ("reactive", "planner", "teacher")
 COLLECTORS = ("local", "ray")
@@ -163,6 +164,7 @@ class RewardConfig:
     w2: float = 1e-4  # weight of ||F_col||^2, the squared collision force (N^2)
     w3: float = 0.01  # weight of ||delta a||^2, the squared action change
     w4: float = 50.0  # weight of I_success, the sparse assembly reward
+    unheld_seat: str = "current"  # R_task's part-to-seat term while the part is not held: current (pushing it counts) or at_release (frozen at the last held step, at the start before any grasp)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
 
 
@@ -442,6 +444,7 @@ def validate(c: NasraConfig) -> None:
     for w in ("w1", "w2", "w3", "w4", "hold_potential"):
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
+    _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")
     g = c.gripper
     _check(g.coupling in COUPLINGS, "gripper.coupling", f"unknown coupling '{g.coupling}' (choose from {', '.join(COUPLINGS)})")
     for k in ("alpha_min", "alpha_max"):

@@ -132,6 +132,7 @@ class AssemblyTask:
         self.mass_vec = np.zeros(m.nv)
         self.jac = np.zeros((6, m.nv))
         self.meter.attach(d)
+        self.seat_at_release = 0.0 if self.reach_only else self._seat_distance()
         self.held = self.ever_held = in_hand and self.meter.fingers_on_part() >= 2
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
@@ -210,6 +211,10 @@ class AssemblyTask:
 
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
         seat_distance = 0.0 if self.reach_only else self._seat_distance()
+        if self.cfg.reward.unheld_seat == "at_release" and not self.held:
+            seat_distance = self.seat_at_release  # moving the part without holding it (pushing) earns nothing
+        else:
+            self.seat_at_release = seat_distance
         terms = {
             "task": rewards.task_term(self._grasp_distance(), seat_distance, self.held),
             "collision": rewards.collision_term(step_collision),
