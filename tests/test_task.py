@@ -115,8 +115,8 @@ def test_pushing_the_part_counts_only_under_the_current_seat_term(unheld_seat):
     task.reset(1)
     seat0 = task._seat_distance()
     qa = task.ids.part_qpos  # shove the free part 8 cm toward its seat, as a push along the table would
-    toward = (task.cell.seat_pos[:2] - task.data.qpos[qa : qa + 2]) / np.linalg.norm(task.cell.seat_pos[:2] - task.data.qpos[qa : qa + 2])
-    task.data.qpos[qa : qa + 2] += 0.08 * toward
+    gap = task.cell.seat_pos[:2] - task.data.qpos[qa : qa + 2]
+    task.data.qpos[qa : qa + 2] += 0.08 * gap / np.linalg.norm(gap)
     mujoco.mj_forward(task.model, task.data)
     info = task.step(task.command_from_action(np.zeros(7)))[4]
     seat, grasp = task._seat_distance(), np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
