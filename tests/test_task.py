@@ -1,5 +1,7 @@
 """The MDP: Gymnasium API, Eq. 1, info contents, action bounds."""
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -96,7 +98,7 @@ def test_hold_shaping_is_potential_based_and_sums_to_zero_over_a_seated_episode(
     shaping, held_before, term, trunc = [], False, False, False
     while not (term or trunc):
         obs, r, term, trunc, info = task.step(ctrl.act(obs, info))
-        eq1 = rewards.total(RewardConfig(), {**{k: info[f"reward_{k}"] for k in ("task", "collision", "smoothness", "success")}, "hold_shaping": 0.0})
+        eq1 = rewards.total(dataclasses.replace(cfg.reward, hold_potential=0.0), {k: info[f"reward_{k}"] for k in ("task", "collision", "smoothness", "success", "hold_shaping")})
         assert r == pytest.approx(eq1 + 5 * info["reward_hold_shaping"])
         assert info["reward_hold_shaping"] == (0.0 if term else float(info["held"])) - float(held_before)
         shaping.append(info["reward_hold_shaping"])
