@@ -165,6 +165,7 @@ class RewardConfig:
     w3: float = 0.01  # weight of ||delta a||^2, the squared action change
     w4: float = 50.0  # weight of I_success, the sparse assembly reward
     unheld_seat: str = "current"  # R_task's part-to-seat term while the part is not held: current (pushing it counts) or at_release (frozen at the last held step, at the start before any grasp)
+    tilt_length: float = 0.0  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, as before)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
 
 
@@ -441,7 +442,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
     _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")
     _check(c.cell.seat_clearance >= 0, "cell.seat_clearance", "must be >= 0")
-    for w in ("w1", "w2", "w3", "w4", "hold_potential"):
+    for w in ("w1", "w2", "w3", "w4", "hold_potential", "tilt_length"):
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")

@@ -216,7 +216,7 @@ class AssemblyTask:
         else:
             self.seat_at_release = seat_distance
         terms = {
-            "task": rewards.task_term(self._grasp_distance(), seat_distance, self.held),
+            "task": rewards.task_term(self._grasp_distance(), seat_distance, self.held, self.tool_tilt(), self.cfg.reward.tilt_length),
             "collision": rewards.collision_term(step_collision),
             "smoothness": rewards.smoothness_term(action, self.prev_action),
             "success": rewards.success_term(success),
@@ -275,6 +275,11 @@ class AssemblyTask:
         if self.reach_only:
             point = point + np.array([0.0, 0.0, self.cfg.cell.reach_height])
         return point
+
+    def tool_tilt(self) -> float:
+        """Angle (rad) between the tool axis and straight down; 0 for a tool_down pose at any yaw."""
+        down = -self.data.site_xmat[self.ids.tcp][8]  # minus the world z component of the tool z axis
+        return float(np.arccos(np.clip(down, -1.0, 1.0)))
 
     def _grasp_distance(self) -> float:
         return float(np.linalg.norm(self.data.site_xpos[self.ids.tcp] - self.grasp_point()))

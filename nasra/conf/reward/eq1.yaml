@@ -3,5 +3,6 @@ w1: 1.0     # R_task: negative staged distance to the current target (grasp pose
 w2: 1.0e-4  # squared collision force, per N^2 (45 N -> 0.2 per step)
 w3: 0.01    # squared action change, per step
 w4: 50.0    # sparse success reward
+tilt_length: 0.0     # R_task to the target pose, not only position: the tool's tilt from straight down counts this many m per rad (0: position only); 0.1 ~ the fingers' length
 hold_potential: 0.0  # not in Eq. 1 (0: off): potential-based shaping c*(Phi(s')-Phi(s)), Phi = 1 while the part is held; leaves the optimal policy unchanged
 unheld_seat: current  # R_task's seat term while the part is not held: current (pushing the part counts) or at_release (frozen at the last held step)
