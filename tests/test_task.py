@@ -3,6 +3,7 @@
 import dataclasses
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 import torch
@@ -86,6 +87,28 @@ def test_step_reward_equals_eq1_of_its_terms():
         seat = np.linalg.norm(task.data.xpos[task.ids.part_body] - task.cell.seat_pos)
         grasp = np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
         assert info["reward_task"] == pytest.approx(-(seat + (0 if info["held"] else grasp)))
+
+
+def test_tilt_term_measures_the_tool_axis_from_straight_down_at_any_yaw():
+    """reward.tilt_length: spinning the wrist about the tool axis leaves the tilt alone; bending wrist 2 (an
+    axis across the tool) by 0.3 rad tilts it by 0.3 rad, up to the home pose's own ~2 degrees; and the
+    step's task term is the positional one minus tilt_length times that tilt."""
+    task = AssemblyTask(compose_config("sim", ["reward.tilt_length=0.25"]))
+    task.reset(1)
+    m, d = task.model, task.data
+    base = task.tool_tilt()
+    assert base < np.radians(3)
+    d.qpos[5] += 1.0  # wrist 3 turns the flange about the tool axis
+    mujoco.mj_kinematics(m, d)
+    assert task.tool_tilt() == pytest.approx(base, abs=1e-9)
+    d.qpos[4] += 0.3  # wrist 2
+    mujoco.mj_kinematics(m, d)
+    assert abs(task.tool_tilt() - 0.3) <= base + 1e-6
+    _, _, _, _, info = task.step(task.command_from_action(np.r_[np.zeros(6), 0.0]))
+    seat = np.linalg.norm(d.xpos[task.ids.part_body] - task.cell.seat_pos)
+    grasp = np.linalg.norm(d.site_xpos[task.ids.tcp] - task.grasp_point())
+    assert task.tool_tilt() > 0.25
+    assert info["reward_task"] == pytest.approx(-(seat + grasp + 0.25 * task.tool_tilt()))
 
 
 def test_hold_shaping_is_potential_based_and_sums_to_zero_over_a_seated_episode():
