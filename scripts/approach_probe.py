@@ -27,7 +27,7 @@ class Closest:
         self.distance, self.alpha, self.tilt, self.held = np.inf, np.nan, np.nan, 0
 
     def __call__(self, task: AssemblyTask, info: dict) -> None:
-        distance = float(np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point()))
+        distance = task.grasp_distance()
         if distance < self.distance:
             self.distance, self.alpha, self.tilt = distance, info["stiffness"], np.degrees(task.tool_tilt())
         self.held += bool(info["held"])
@@ -40,8 +40,7 @@ def main(n: int, overrides: list[str]) -> None:
     for seed in range(n):
         probe = Closest()
         record = run_episode(task, controller, seed, on_step=probe)
-        seat = float(np.linalg.norm(task.data.xpos[task.ids.part_body] - task.cell.seat_pos))
-        rows.setdefault(record["part"], []).append((probe.distance, probe.alpha, probe.tilt, probe.held, seat))
+        rows.setdefault(record["part"], []).append((probe.distance, probe.alpha, probe.tilt, probe.held, task.seat_distance()))
     for part, values in sorted(rows.items()):
         x = np.array(values)
         print(

@@ -134,17 +134,15 @@ def test_hold_shaping_is_potential_based_and_sums_to_zero_over_a_seated_episode(
 
 @pytest.mark.parametrize("unheld_seat", ["current", "at_release"])
 def test_pushing_the_part_counts_only_under_the_current_seat_term(unheld_seat):
-    import mujoco
-
     task = AssemblyTask(compose_config("sim", [f"reward.unheld_seat={unheld_seat}", "perturbation=off"]))
     task.reset(1)
-    seat0 = task._seat_distance()
+    seat0 = task.seat_distance()
     qa = task.ids.part_qpos  # shove the free part 8 cm toward its seat, as a push along the table would
     gap = task.cell.seat_pos[:2] - task.data.qpos[qa : qa + 2]
     task.data.qpos[qa : qa + 2] += 0.08 * gap / np.linalg.norm(gap)
     mujoco.mj_forward(task.model, task.data)
     info = task.step(task.command_from_action(np.zeros(7)))[4]
-    seat, grasp = task._seat_distance(), np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
+    seat, grasp = task.seat_distance(), np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
     assert not info["held"] and seat < seat0 - 0.05
     expect = seat if unheld_seat == "current" else seat0
     assert info["reward_task"] == pytest.approx(-(expect + grasp))

@@ -132,7 +132,7 @@ class AssemblyTask:
         self.mass_vec = np.zeros(m.nv)
         self.jac = np.zeros((6, m.nv))
         self.meter.attach(d)
-        self.seat_at_release = 0.0 if self.reach_only else self._seat_distance()
+        self.seat_at_release = 0.0 if self.reach_only else self.seat_distance()
         self.held = self.ever_held = in_hand and self.meter.fingers_on_part() >= 2
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
@@ -210,13 +210,13 @@ class AssemblyTask:
         truncated = not terminated and self.step_count >= self.max_steps
 
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
-        seat_distance = 0.0 if self.reach_only else self._seat_distance()
+        seat_distance = 0.0 if self.reach_only else self.seat_distance()
         if self.cfg.reward.unheld_seat == "at_release" and not self.held:
             seat_distance = self.seat_at_release  # moving the part without holding it (pushing) earns nothing
         else:
             self.seat_at_release = seat_distance
         terms = {
-            "task": rewards.task_term(self._grasp_distance(), seat_distance, self.held, self.tool_tilt(), self.cfg.reward.tilt_length),
+            "task": rewards.task_term(self.grasp_distance(), seat_distance, self.held, self.tool_tilt(), self.cfg.reward.tilt_length),
             "collision": rewards.collision_term(step_collision),
             "smoothness": rewards.smoothness_term(action, self.prev_action),
             "success": rewards.success_term(success),
@@ -251,7 +251,7 @@ class AssemblyTask:
 
     def _update_success(self, t: float) -> bool:
         if self.reach_only:
-            if self._grasp_distance() < self.cfg.cell.reach_tol:
+            if self.grasp_distance() < self.cfg.cell.reach_tol:
                 self.success_time = t
                 return True
             return False
@@ -281,10 +281,12 @@ class AssemblyTask:
         down = -self.data.site_xmat[self.ids.tcp][8]  # minus the world z component of the tool z axis
         return float(np.arccos(np.clip(down, -1.0, 1.0)))
 
-    def _grasp_distance(self) -> float:
+    def grasp_distance(self) -> float:
+        """TCP to grasp pose, m (R_task's first stage)."""
         return float(np.linalg.norm(self.data.site_xpos[self.ids.tcp] - self.grasp_point()))
 
-    def _seat_distance(self) -> float:
+    def seat_distance(self) -> float:
+        """Part base to its seat, m (R_task's second stage)."""
         return float(np.linalg.norm(self.data.xpos[self.ids.part_body] - self.cell.seat_pos))
 
     def external_wrench(self) -> np.ndarray:
