@@ -305,6 +305,7 @@ class DemosConfig:
     seed: int = 2_000_000  # episode i uses seed + i: apart from the evals (0..) and training evals (1e6..)
     joint_speed_scale: float = 0.5  # policy action 1.0 = this fraction of the speed limit; must match the policy's
     squeeze: float = 1.0  # planner squeeze under c = alpha: full closure, so alpha = 1 while holding
+    reactive: dict[str, float] = field(default_factory=dict)  # reactive: nasra.rl.reactive.ReactiveParams fields to change
     learner: str | None = None  # DAgger: a policy checkpoint that acts in the expert's shadow
     beta: float = 0.5  # DAgger: probability that the expert's action is executed at a step
     keep_failed: bool = False  # keep unsuccessful episodes too (DAgger labels are useful either way)

@@ -62,6 +62,24 @@ def test_trial_record_gives_the_stiffness_profile_by_phase(cfg_factory):
     assert rec["alpha_release"] < rec["alpha_insert"]  # it opens to let go
 
 
+def test_reactive_expert_released_higher_keeps_its_fingers_off_the_fixture(cfg_factory):
+    """demos.reactive reaches the expert's ReactiveParams. Released at the default 12 mm above the seat, the
+    finger tips strike the fixture plate as the hand opens around the thin gear (scripts/force_sources.py:
+    the distal segments on the fixture); released at 30 mm the gear drops down its pin and the tips stay
+    clear. Unknown fields are refused."""
+    for seed in (2_000_006, 2_000_010):  # gears the default expert seats with a fixture strike
+        peaks = []
+        for overrides in ([], ["+demos.reactive.release_depth=0.03"]):
+            task, ex = _expert(cfg_factory, *overrides)
+            rec = run_episode(task, ex, seed)
+            assert rec["part"] == "gear" and rec["success"], (seed, overrides)
+            peaks.append(rec["peak_impact_force_n"])
+        assert ex.p.release_depth == 0.03
+        assert peaks[0] > 10.0 > 1.0 > peaks[1], (seed, peaks)
+    with pytest.raises(ValueError, match="unknown ReactiveParams field.*bogus"):
+        _expert(cfg_factory, "+demos.reactive.bogus=1")
+
+
 def test_reactive_labels_are_a_function_of_the_observation(cfg_factory):
     """What makes it clonable: a fresh reactive expert (other episode, no history) labels a recorded
     observation exactly as the one that produced it; the planner's hidden state makes its labels differ."""

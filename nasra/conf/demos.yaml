@@ -25,6 +25,7 @@ demos:
   seed: 2000000          # apart from the evals' seeds 0.. and the training evals' 1000000..
   joint_speed_scale: 0.5 # must match controller.hparams.joint_speed_scale of the policy trained on them
   squeeze: 1.0           # planner: under c = alpha the grip closes fully (alpha = 1 while holding)
+  reactive: {}           # reactive: fields of nasra.rl.reactive.ReactiveParams to change, e.g. {release_depth: 0.03}
   learner: null          # DAgger: a policy checkpoint that acts in the expert's shadow (labels stay the expert's)
   beta: 0.5              # DAgger: probability that the expert's action is executed at a step
   keep_failed: false     # keep unsuccessful episodes (useful for DAgger rounds)

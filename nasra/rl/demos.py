@@ -17,6 +17,7 @@ with probability 1 - beta, the expert's label is stored either way) and keeps su
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import multiprocessing as mp
 import os
@@ -126,10 +127,13 @@ def make_expert(cfg: NasraConfig) -> ActionSpaceExpert:
     """demos.expert=reactive (observation-only phases, nasra.rl.reactive), teacher (a trained state policy on
     the privileged observation) or planner (PID-Rigid's planner)."""
     from nasra.control import make_controller
-    from nasra.rl.reactive import ReactiveExpert
+    from nasra.rl.reactive import ReactiveExpert, ReactiveParams
 
     if cfg.demos.expert == "reactive":
-        return ReactiveExpert(cfg.demos.joint_speed_scale)
+        fields = {f.name for f in dataclasses.fields(ReactiveParams)}
+        if unknown := sorted(set(cfg.demos.reactive) - fields):
+            raise ValueError(f"demos.reactive: unknown ReactiveParams field(s) {', '.join(unknown)} (known: {', '.join(sorted(fields))})")
+        return ReactiveExpert(cfg.demos.joint_speed_scale, ReactiveParams(**cfg.demos.reactive))
     if cfg.demos.expert == "teacher":
         if not cfg.demos.teacher:
             raise ValueError("demos.expert=teacher needs demos.teacher=<policy file, training run dir or MLflow run id>")
@@ -199,6 +203,7 @@ def record(cfg: NasraConfig, run_dir: Path) -> int:
     os.replace(tmp, run_dir / DEMOS_FILE)
     meta = {"episodes": d.episodes, "successes": int(np.sum(successes)), "kept_episodes": len(kept_obs),
             "samples": int(sum(len(o) for o in kept_obs)), "env_steps": env_steps, "joint_speed_scale": d.joint_speed_scale, "squeeze": d.squeeze,
+            "reactive": dict(d.reactive),
             "learner": d.learner, "beta": d.beta if d.learner else 1.0, "seed": d.seed, "objects": cfg.objects.name, "expert": d.expert,
             "wall_s": round(time.perf_counter() - t0, 1)}  # fmt: skip
     (run_dir / "demos.json").write_text(json.dumps(meta, indent=1) + "\n")
