@@ -1,0 +1,87 @@
+"""α over one episode of a policy, with when it holds the part: does it stiffen when it grips?
+
+    MUJOCO_GL=egl python scripts/alpha_trace.py <out.png> <part> <max trials> [eval overrides]
+    e.g. ... runs/alpha_tilt.png housing 30 controller=ppo controller.checkpoint=runs/train/tilt_open_seed0_2m
+
+Runs eval trials 0, 1, ... (as `nasra eval` runs them) until the first trial of <part> in which the part is held
+for at least 10 control steps, and plots that trial: α (top, with the held steps shaded), the TCP's distance to
+the grasp pose and the part's distance to its seat (middle), the filtered collision force (bottom). The
+trial is picked by that rule, so it shows the policy when it grips, not its typical trial: the probe
+(scripts/approach_probe.py) gives how often that happens.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from nasra.cli import compose_config
+from nasra.control import make_controller
+from nasra.rollout import run_episode
+from nasra.task.assembly import AssemblyTask
+
+MIN_HELD_STEPS = 10
+
+
+def trace_episode(task: AssemblyTask, controller, seed: int) -> tuple[dict, dict[str, list]]:
+    keys = ("t", "alpha", "held", "grasp_cm", "seat_cm", "force")
+    tr: dict[str, list] = {k: [] for k in keys}
+
+    def on_step(t: AssemblyTask, info: dict) -> None:
+        for k, v in zip(keys, (info["sim_time"], info["stiffness"], bool(info["held"]), 100 * t.grasp_distance(), 100 * t.seat_distance(), info["collision_force"]), strict=True):
+            tr[k].append(v)
+
+    return run_episode(task, controller, seed, on_step=on_step), tr
+
+
+def plot(path: str, rec: dict, tr: dict[str, list], what: str) -> None:
+    t, held = np.asarray(tr["t"]), np.asarray(tr["held"])
+    fig, axes = plt.subplots(3, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
+    dt = t[1] - t[0]
+    for ax in axes:
+        for i in np.flatnonzero(held):
+            ax.axvspan(t[i] - dt, t[i], color="#cfe8cf", lw=0)
+    axes[0].step(t, tr["alpha"], where="post", color="C0", lw=1.5, label="stiffness α (= closure)")
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[0].set_ylabel("α")
+    axes[1].plot(t, tr["grasp_cm"], color="C1", label="TCP to grasp pose")
+    axes[1].plot(t, tr["seat_cm"], color="C2", label="part to seat")
+    axes[1].set_ylabel("distance (cm)")
+    axes[2].plot(t, tr["force"], color="C3", label="F_col (filtered)")
+    axes[2].set_ylabel("force (N)")
+    axes[2].set_xlabel("time (s)")
+    for ax in axes:
+        ax.legend(fontsize=8, loc="upper right")
+    outcome = "seated" if rec["success"] else f"not seated ({rec['failure_reason']})"
+    fig.suptitle(f"{what}\nseed {rec['seed']}, {rec['part']}, {outcome}; green: part held ({int(held.sum())} of {len(t)} steps)", fontsize=9)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(out: str, part: str, n: int, overrides: list[str]) -> int:
+    cfg = compose_config("eval", overrides)
+    if part not in (known := [p.name for p in cfg.objects.parts]):
+        print(f"alpha_trace.py: no part '{part}' in objects={cfg.objects.name} (parts: {', '.join(known)})", file=sys.stderr)
+        return 2
+    task, controller = AssemblyTask(cfg), make_controller(cfg)
+    for seed in range(n):
+        rec, tr = trace_episode(task, controller, seed)
+        if rec["part"] == part and sum(tr["held"]) >= MIN_HELD_STEPS:
+            alpha, held = np.asarray(tr["alpha"]), np.asarray(tr["held"])
+            print(f"seed {seed}: {part} held {int(held.sum())} steps; mean α held {alpha[held].mean():.2f}, not held {alpha[~held].mean():.2f}")
+            plot(out, rec, tr, f"{controller.name}: {' '.join(overrides)}")
+            return 0
+    print(f"no {part} trial among seeds 0..{n - 1} held the part for {MIN_HELD_STEPS} steps", file=sys.stderr)
+    return 1
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 4 or not sys.argv[3].isdigit():
+        print("usage: python scripts/alpha_trace.py <out.png> <part> <max trials> [eval overrides]", file=sys.stderr)
+        sys.exit(2)
+    sys.exit(main(sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]))
