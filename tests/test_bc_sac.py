@@ -64,9 +64,9 @@ def test_trial_record_gives_the_stiffness_profile_by_phase(cfg_factory):
 
 def test_reactive_expert_released_higher_keeps_its_fingers_off_the_fixture(cfg_factory):
     """demos.reactive reaches the expert's ReactiveParams. Released at the default 12 mm above the seat, the
-    finger tips strike the fixture plate as the hand opens around the thin gear (scripts/force_sources.py:
-    the distal segments on the fixture); released at 30 mm the gear drops down its pin and the tips stay
-    clear. Unknown fields are refused."""
+    finger tips strike the fixture plate as the hand opens around the thin gear (the distal segments on the
+    fixture, in eval trials 4, 5, 13 and 19 logged with scripts/force_sources.py's ContactLog); released at
+    30 mm the gear drops down its pin and the tips stay clear. Unknown fields are refused."""
     for seed in (2_000_006, 2_000_010):  # gears the default expert seats with a fixture strike
         peaks = []
         for overrides in ([], ["+demos.reactive.release_depth=0.03"]):
