@@ -92,6 +92,7 @@ class GripperConfig:
     kappa: float = 10.0  # jammed / un-jammed stiffness ratio
     b_soft: float = 0.01  # joint damping at alpha=0, N*m*s/rad (constant damping ratio above)
     max_torque: float = 3.0  # pneumatic torque limit per joint, N*m
+    response_s: float = 0.0  # pneumatic regulator time constant, s: alpha and closure follow the command as a first-order lag (0: instantly, as in the paper)
     palm_radius: float = 0.04
     finger_radius: float = 0.036  # radius of the finger roots on the palm
     link_lengths: list[float] = field(default_factory=lambda: [0.045, 0.04, 0.035])
@@ -448,6 +449,7 @@ def validate(c: NasraConfig) -> None:
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")
     g = c.gripper
+    _check(g.response_s >= 0.0, "gripper.response_s", f"must be >= 0 s (got {g.response_s})")
     _check(g.coupling in COUPLINGS, "gripper.coupling", f"unknown coupling '{g.coupling}' (choose from {', '.join(COUPLINGS)})")
     for k in ("alpha_min", "alpha_max"):
         v = getattr(g, k)

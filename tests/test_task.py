@@ -10,6 +10,7 @@ import torch
 from gymnasium.utils.env_checker import check_env
 
 import nasra  # noqa: F401  (registers nasra/Assembly-v0)
+from nasra import names
 from nasra.cli import compose_config
 from nasra.config import RewardConfig
 from nasra.task import rewards
@@ -191,3 +192,25 @@ def test_in_hand_start_holds_the_part_and_the_curriculum_mixes_starts():
     action[:, 6] = 1.0
     held = env.step(env.reset().set("action", action))["next", "held"].sum()
     assert 0 < held < 8  # some episodes start grasped, some do not
+
+
+def test_regulator_lag_follows_a_first_order_step_response_and_is_observed():
+    """gripper.response_s: alpha = closure after n held steps is 1 - exp(-n dt / tau), it enters the
+    observation, and the fingers curl in more slowly than with the instant regulator."""
+    root_angles = {}
+    for tau in (0.0, 0.2):
+        task = AssemblyTask(compose_config("sim", [f"gripper.response_s={tau}", "noise=off", "perturbation=off"]))
+        task.reset(seed=3)
+        close = np.zeros(7)
+        close[6] = 1.0
+        n_steps = 3
+        for _ in range(n_steps):
+            obs, _, _, _, info = task.step(task.command_from_action(close))
+        root_angles[tau] = task.data.qpos[task.model.joint(names.finger_joint(0, 0)).qposadr[0]]
+        if tau:
+            expected = 1.0 - np.exp(-n_steps * task.control_dt / tau)
+            assert info["stiffness"] == pytest.approx(expected) and info["closure"] == pytest.approx(expected)
+            assert obs[task.layout.slices()["regulator"]] == pytest.approx([expected])
+        else:
+            assert info["stiffness"] == 1.0 and "regulator" not in task.layout.sizes
+    assert root_angles[0.2] < root_angles[0.0] - 0.1

@@ -56,10 +56,13 @@ def action_scale(n_action: int, joint_speed_scale: float) -> np.ndarray:
 
 
 def obs_layout(cfg: NasraConfig) -> ObsLayout:
+    """The flat observation's entries; `regulator` (the lagged alpha, and closure if decoupled, in action
+    units) only with gripper.response_s > 0, where the commanded prev_action no longer tells the hand's state."""
     n_tactile = names.N_FINGERS * len(cfg.gripper.link_lengths)
+    regulator = {"regulator": action_dim(cfg) - N_ARM} if cfg.gripper.response_s > 0 else {}
     return ObsLayout(
         {
-            "q": 6, "qd": 6, "f_ext": 6, "tactile": n_tactile, "prev_action": action_dim(cfg),
+            "q": 6, "qd": 6, "f_ext": 6, "tactile": n_tactile, "prev_action": action_dim(cfg), **regulator,
             "tcp_pos": 3, "tcp_rot": 6, "part_pos": 3, "part_yaw": 2, "part_extent": 2,
             "target_pos": 3, "part_minus_tcp": 3, "target_minus_part": 3, "time_frac": 1,
         } | ({"latent": int(np.prod(shape))} if (shape := latent_shape(cfg)) else {})
@@ -82,6 +85,10 @@ class AssemblyTask:
         self.layout = obs_layout(cfg)
         self.n_action = action_dim(cfg)
         self.alpha_range = (cfg.gripper.alpha_min, cfg.gripper.alpha_max)
+        # pneumatic regulator: first-order lag, exact for a command held over one control period
+        tau = cfg.gripper.response_s
+        self.has_regulator = tau > 0
+        self.regulator_gain = 1.0 - float(np.exp(-self.control_dt / tau)) if tau > 0 else 1.0
         self.reach_only = cfg.cell.task == "reach"
         self.perception = make_perception(cfg)  # None for perception=state (noisy true poses)
         self.open_loop = OpenLoopSubsteps(self.substeps)
@@ -127,7 +134,7 @@ class AssemblyTask:
         self.success_time: float | None = None
         self.peak_collision = 0.0
         self.peak_assembly = 0.0
-        self.alpha = self.closure = 0.0
+        self.alpha, self.closure = self.drive.alpha or 0.0, self.drive.closure or 0.0  # what the regulator holds now
         self.qacc_warnings = 0
         self.mass_vec = np.zeros(m.nv)
         self.jac = np.zeros((6, m.nv))
@@ -173,8 +180,10 @@ class AssemblyTask:
 
     def step(self, cmd: Command) -> tuple[np.ndarray, float, bool, bool, dict]:
         m, d = self.model, self.data
-        self.alpha, self.closure = cmd.alpha, cmd.closure
-        self.drive.apply(d, cmd.alpha, cmd.closure)
+        g = self.regulator_gain  # 1: the command takes effect at once
+        self.alpha += g * (cmd.alpha - self.alpha)
+        self.closure += g * (cmd.closure - self.closure)
+        self.drive.apply(d, self.alpha, self.closure)
         if cmd.qd is not None:
             self.servo.command_velocity(d, cmd.qd)
         self.pushes.apply(d.xfrc_applied, d.time)
@@ -317,7 +326,7 @@ class AssemblyTask:
         true_pos = d.xpos[self.ids.part_body] + rest[0:3]  # what perception=state observes (noisy true pose)
         true_yaw = _yaw(d.xquat[self.ids.part_body]) + rest[3]
         target = self.cell.seat_pos + rest[4:7]
-        own = [q, qd, f_ext, tactile, self.prev_action, tcp, rot]
+        own = [q, qd, f_ext, tactile, self.prev_action, *self._regulator_state(), tcp, rot]
         # privileged_obs: this step as perception=state sees it (same noise draw), a teacher's input (demos.expert=teacher)
         self.privileged_obs = self._compose(own, tcp, true_pos, true_yaw, target, [])
         if self.perception is None:
@@ -325,6 +334,14 @@ class AssemblyTask:
         part_pos, yaw = self.perception.observe(d, tcp, tactile)
         latent = [self.perception.latent] if self.perception.latent is not None else []
         return self._compose(own, tcp, part_pos, yaw, target, latent)
+
+    def _regulator_state(self) -> list[np.ndarray]:
+        """The regulator's actual alpha (and closure, decoupled) in action units; empty when it has no lag."""
+        if not self.has_regulator:
+            return []
+        lo, hi = self.alpha_range
+        a = 0.0 if hi == lo else (self.alpha - lo) / (hi - lo)
+        return [np.array([a] if self.n_action == 7 else [a, self.closure])]
 
     def _compose(self, own: list, tcp: np.ndarray, part_pos: np.ndarray, yaw: float, target: np.ndarray, latent: list) -> np.ndarray:
         """The flat observation (ObsLayout order): the robot's own sensing, then the part and seat poses."""
