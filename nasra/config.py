@@ -33,6 +33,7 @@ class CellConfig:
     reach_tol: float = 0.03  # reach: success when the tool is this close to the reach target, m
     reach_height: float = 0.1  # reach: the target is this far above the grasp point (open fingers clear the part), m
     timestep: float = 0.002  # physics step, s
+    action_filter: float = 1.0  # a policy's joint-velocity action is applied as w*a + (1-w)*(previous applied); 1: as given (scripted commands bypass it)
     control_hz: float = 25.0  # policy rate (the paper's 25 Hz); substeps = 1 / (control_hz * timestep)
     horizon_s: float = 10.0  # episode time limit (truncation), s
     integrator: str = "implicit"  # MuJoCo integrator; implicitfast (no Coriolis derivatives) lets held parts spin up and diverge
@@ -441,6 +442,7 @@ def validate(c: NasraConfig) -> None:
 
     _check(c.cell.task in TASKS, "cell.task", f"unknown task '{c.cell.task}' (choose from {', '.join(TASKS)})")
     _check(c.cell.timestep > 0, "cell.timestep", f"must be > 0, got {c.cell.timestep}")
+    _check(0.0 < c.cell.action_filter <= 1.0, "cell.action_filter", f"a weight in (0, 1], got {c.cell.action_filter}")
     _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
     _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")
     _check(c.cell.seat_clearance >= 0, "cell.seat_clearance", "must be >= 0")

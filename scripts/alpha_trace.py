@@ -29,11 +29,16 @@ MIN_HELD_STEPS = 10
 
 
 def trace_episode(task: AssemblyTask, controller, seed: int) -> tuple[dict, dict[str, list]]:
-    keys = ("t", "alpha", "held", "grasp_cm", "seat_cm", "force")
+    """One trial's trace; `alpha` is the regulator's actual α, `command` the α the controller asked for
+    (the two differ only with gripper.response_s > 0)."""
+    keys = ("t", "alpha", "command", "held", "grasp_cm", "seat_cm", "force")
     tr: dict[str, list] = {k: [] for k in keys}
+    lo, hi = task.alpha_range
 
     def on_step(t: AssemblyTask, info: dict) -> None:
-        for k, v in zip(keys, (info["sim_time"], info["stiffness"], bool(info["held"]), 100 * t.grasp_distance(), 100 * t.seat_distance(), info["collision_force"]), strict=True):
+        command = lo + float(np.clip(t.prev_action[6], 0.0, 1.0)) * (hi - lo)
+        values = (info["sim_time"], info["stiffness"], command, bool(info["held"]), 100 * t.grasp_distance(), 100 * t.seat_distance(), info["collision_force"])
+        for k, v in zip(keys, values, strict=True):
             tr[k].append(v)
 
     return run_episode(task, controller, seed, on_step=on_step), tr
@@ -46,6 +51,8 @@ def plot(path: str, rec: dict, tr: dict[str, list], what: str) -> None:
     for ax in axes:
         for i in np.flatnonzero(held):
             ax.axvspan(t[i] - dt, t[i], color="#cfe8cf", lw=0)
+    if not np.allclose(tr["command"], tr["alpha"]):
+        axes[0].step(t, tr["command"], where="post", color="0.6", lw=0.8, label="commanded α")
     axes[0].step(t, tr["alpha"], where="post", color="C0", lw=1.5, label="stiffness α (= closure)")
     axes[0].set_ylim(-0.05, 1.05)
     axes[0].set_ylabel("α")

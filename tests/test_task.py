@@ -214,3 +214,14 @@ def test_regulator_lag_follows_a_first_order_step_response_and_is_observed():
         else:
             assert info["stiffness"] == 1.0 and "regulator" not in task.layout.sizes
     assert root_angles[0.2] < root_angles[0.0] - 0.1
+
+
+def test_action_filter_blends_joint_actions_with_the_previous_applied_ones_and_leaves_alpha():
+    task = AssemblyTask(compose_config("sim", ["cell.action_filter=0.25", "noise=off", "perturbation=off"]))
+    obs, _ = task.reset(seed=2)
+    action = np.r_[np.ones(6), 0.7]
+    for n in range(1, 4):
+        cmd = task.command_from_action(action)
+        assert cmd.action[:6] == pytest.approx(np.full(6, 1.0 - 0.75**n)) and cmd.alpha == pytest.approx(0.7)
+        obs, *_ = task.step(cmd)
+        assert obs[task.layout.slices()["prev_action"]][:6] == pytest.approx(cmd.action[:6])

@@ -108,7 +108,10 @@ class PPOController:
         from nasra.cli import UserError
 
         if obs.shape[0] != self.obs_dim:
-            raise UserError(f"PPO checkpoint expects {self.obs_dim}-D observations, the task gives {obs.shape[0]}")
+            raise UserError(
+                f"PPO checkpoint expects {self.obs_dim}-D observations, the task gives {obs.shape[0]}"
+                " (evaluate with the perception and gripper.response_s it was trained with: its .yaml)"
+            )
         self.task = task
         if not self.deterministic:
             torch.manual_seed(task.seed)

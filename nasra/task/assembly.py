@@ -170,8 +170,13 @@ class AssemblyTask:
     # ------------------------------------------------------------------ step
     def command_from_action(self, action: np.ndarray) -> Command:
         """Policy action -> Command: [-1, 1] joint velocities scaled to the speed limits, alpha in
-        [0, 1] mapped onto [alpha_min, alpha_max]; closure = alpha (paper coupling) or its own entry."""
-        a = np.asarray(action, dtype=float)
+        [0, 1] mapped onto [alpha_min, alpha_max]; closure = alpha (paper coupling) or its own entry.
+        With cell.action_filter w < 1 the joint entries applied are w * action + (1 - w) * the previous
+        applied ones (prev_action, in the observation, so the state stays Markov)."""
+        a = np.array(action, dtype=float)
+        w = self.cfg.cell.action_filter
+        if w < 1.0:
+            a[:N_ARM] = w * a[:N_ARM] + (1.0 - w) * self.prev_action[:N_ARM]
         lo, hi = self.alpha_range
         alpha = lo + float(np.clip(a[6], 0.0, 1.0)) * (hi - lo)
         closure = alpha if self.n_action == 7 else float(np.clip(a[7], 0.0, 1.0))
