@@ -20,7 +20,7 @@ def train(tmp: Path, run: str, *overrides: str) -> Path:
     return run_dir
 
 
-def test_smoke_run_checkpoint_loads_in_eval(tmp_path):
+def test_smoke_run_checkpoint_loads_in_eval(tmp_path, capsys):
     run_dir = train(tmp_path, "t")
     final = run_dir / "checkpoints" / checkpoint.FINAL
     state = torch.load(final, weights_only=True)  # plain tensors and values only
@@ -33,6 +33,10 @@ def test_smoke_run_checkpoint_loads_in_eval(tmp_path):
     mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
     ev = mlflow.search_runs(experiment_names=["nasra"], filter_string="tags.`nasra.command` = 'eval'")
     assert list(ev["tags.nasra.train_run"]) == [state["mlflow_run_id"]]  # the eval names the training run of its policy
+    with pytest.raises(SystemExit) as exc:  # a task setting the policy was not trained under: refused, one line
+        main(["eval", "controller=ppo", f"controller.checkpoint={run_dir}", "eval.trials=1", "eval.workers=1", "cell.action_filter=0.5",
+              f"hydra.run.dir={tmp_path / 'e2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
+    assert exc.value.code == 2 and "trained with cell.action_filter=1.0" in capsys.readouterr().err
 
 
 def test_resume_continues_frames_and_optimizer(tmp_path):

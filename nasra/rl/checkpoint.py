@@ -25,7 +25,7 @@ def load(path: Path) -> dict[str, Any]:
 
 
 POLICY_KEYS = ("actor", "obs_loc", "obs_scale", "obs_dim", "latent_shape", "act_dim", "hidden", "init_log_std", "joint_speed_scale", "coupling",
-               "state_scale", "algorithm", "frames", "seed", "mlflow_run_id")  # fmt: skip
+               "action_filter", "response_s", "state_scale", "algorithm", "frames", "seed", "mlflow_run_id")  # fmt: skip
 
 
 def export_policy(src: Path, dst: Path) -> Path:
