@@ -17,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
 UNHELD_SEAT = ("current", "at_release")
+FAILURES = ("end", "absorbing")
 INITS = ("scratch", "bc", "policy")
 EXPERTS = ("reactive", "planner", "teacher")
 COLLECTORS = ("local", "ray")
@@ -169,6 +170,7 @@ class RewardConfig:
     unheld_seat: str = "current"  # R_task's part-to-seat term while the part is not held: current (pushing it counts) or at_release (frozen at the last held step, at the start before any grasp)
     tilt_length: float = 0.0  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, as before)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
+    failure: str = "end"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its R_task charged for every step left to the horizon; nasra.task.rewards.absorbing_term)
 
 
 @dataclass
@@ -450,6 +452,7 @@ def validate(c: NasraConfig) -> None:
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")
+    _check(c.reward.failure in FAILURES, "reward.failure", f"unknown '{c.reward.failure}' (choose from {', '.join(FAILURES)})")
     g = c.gripper
     _check(g.response_s >= 0.0, "gripper.response_s", f"must be >= 0 s (got {g.response_s})")
     _check(g.coupling in COUPLINGS, "gripper.coupling", f"unknown coupling '{g.coupling}' (choose from {', '.join(COUPLINGS)})")

@@ -225,3 +225,22 @@ def test_action_filter_blends_joint_actions_with_the_previous_applied_ones_and_l
         assert cmd.action[:6] == pytest.approx(np.full(6, 1.0 - 0.75**n)) and cmd.alpha == pytest.approx(0.7)
         obs, *_ = task.step(cmd)
         assert obs[task.layout.slices()["prev_action"]][:6] == pytest.approx(cmd.action[:6])
+
+
+@pytest.mark.parametrize("failure", ["end", "absorbing"])
+def test_a_failure_is_charged_for_the_steps_left_only_when_absorbing(failure):
+    """reward.failure=absorbing: the step that knocks the part off the table also pays its R_task for every
+    step left to the horizon, so failing early never pays; end: Eq. 1 of that step alone."""
+    task = AssemblyTask(compose_config("sim", [f"reward.failure={failure}", "noise=off", "perturbation=off"]))
+    task.reset(seed=1)
+    hold = np.r_[np.zeros(6), 0.0]
+    for _ in range(5):
+        task.step(task.command_from_action(hold))
+    qa = task.ids.part_qpos
+    task.data.qpos[qa : qa + 3] = [3.0, 0.0, 0.5]  # beyond the table's edge
+    _, r, terminated, _, info = task.step(task.command_from_action(hold))
+    assert terminated and info["failure_reason"] == "part_off_table"
+    eq1 = rewards.total(dataclasses.replace(task.cfg.reward, failure="end"), {k: info[f"reward_{k}"] for k in ("task", "collision", "smoothness", "success", "hold_shaping")})
+    steps_left = task.max_steps - 6
+    assert info["reward_task"] < -2.0 and info["reward_absorbing"] == pytest.approx(info["reward_task"] * steps_left)
+    assert r == pytest.approx(eq1 + (task.cfg.reward.w1 * info["reward_absorbing"] if failure == "absorbing" else 0.0))

@@ -236,6 +236,7 @@ class AssemblyTask:
             "success": rewards.success_term(success),
             "hold_shaping": rewards.hold_shaping(held_before, self.held, terminated),
         }
+        terms["absorbing"] = rewards.absorbing_term(terms["task"], self.max_steps - self.step_count, bool(failure))
         reward = rewards.total(self.cfg.reward, terms)
         self.prev_action = action
         obs = self._observe() if not diverged else np.zeros(self.layout.dim)

@@ -41,6 +41,14 @@ def hold_shaping(held_before: bool, held_after: bool, terminal: bool) -> float:
     return (0.0 if terminal else float(held_after)) - float(held_before)
 
 
+def absorbing_term(task: float, steps_left: int, failed: bool) -> float:
+    """R_task of the failure step once for each control step left to the horizon: the failure as an absorbing
+    state whose R_task stays what it was. R_task is negative at every step, so when an episode's rewards
+    simply stop at a failure, knocking the part off the table early pays (reward.failure=end)."""
+    return task * steps_left if failed else 0.0
+
+
 def total(w: RewardConfig, terms: dict[str, float]) -> float:
     eq1 = w.w1 * terms["task"] - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
-    return eq1 + w.hold_potential * terms["hold_shaping"]
+    absorbing = w.w1 * terms.get("absorbing", 0.0) if w.failure == "absorbing" else 0.0
+    return eq1 + w.hold_potential * terms["hold_shaping"] + absorbing

@@ -5,4 +5,5 @@ w3: 0.01    # squared action change, per step
 w4: 50.0    # sparse success reward
 tilt_length: 0.0     # R_task to the target pose, not only position: the tool's tilt from straight down counts this many m per rad (0: position only); 0.1 ~ the fingers' length
 hold_potential: 0.0  # not in Eq. 1 (0: off): potential-based shaping c*(Phi(s')-Phi(s)), Phi = 1 while the part is held; leaves the optimal policy unchanged
+failure: end         # a failure (part off the table): end (rewards stop; with R_task < 0 every step, failing early pays) or absorbing (R_task charged for the steps left)
 unheld_seat: current  # R_task's seat term while the part is not held: current (pushing the part counts) or at_release (frozen at the last held step)
