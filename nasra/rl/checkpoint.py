@@ -24,8 +24,17 @@ def load(path: Path) -> dict[str, Any]:
     return torch.load(path, map_location="cpu", weights_only=True)
 
 
+# task settings a policy records and an eval must repeat: checkpoint key -> (config group, field)
+TRAINED_WITH = {"action_filter": ("cell", "action_filter"), "response_s": ("gripper", "response_s")}
+
+
+def trained_with(cfg) -> dict[str, Any]:
+    """This config's values of the TRAINED_WITH settings, by checkpoint key."""
+    return {k: getattr(getattr(cfg, group), field) for k, (group, field) in TRAINED_WITH.items()}
+
+
 POLICY_KEYS = ("actor", "obs_loc", "obs_scale", "obs_dim", "latent_shape", "act_dim", "hidden", "init_log_std", "joint_speed_scale", "coupling",
-               "action_filter", "response_s", "state_scale", "algorithm", "frames", "seed", "mlflow_run_id")  # fmt: skip
+               *TRAINED_WITH, "state_scale", "algorithm", "frames", "seed", "mlflow_run_id")  # fmt: skip
 
 
 def export_policy(src: Path, dst: Path) -> Path:

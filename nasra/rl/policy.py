@@ -73,9 +73,6 @@ def _from_mlflow(run_id: str) -> Path:
         raise UserError(f"controller.checkpoint={run_id}: cannot fetch checkpoints/{checkpoint.FINAL} from MLflow ({type(e).__name__})") from None
 
 
-TRAINED_WITH = {"action_filter": "cell.action_filter", "response_s": "gripper.response_s"}  # checkpoint key -> config key
-
-
 class PPOController:
     def __init__(self, name: str = "ppo", checkpoint: str | None = None, deterministic: bool = True):
         from nasra.cli import UserError
@@ -104,8 +101,7 @@ class PPOController:
         self.actor.eval()
         self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
         self.obs_dim = state["obs_dim"]
-        # task settings the policy was trained under that an eval must repeat (absent in older checkpoints)
-        self.trained_with = {key: state[k] for k, key in TRAINED_WITH.items() if k in state}
+        self.trained_with = {k: state[k] for k in checkpoint.TRAINED_WITH if k in state}  # absent in older checkpoints
         self.scale = action_scale(state["act_dim"], state.get("joint_speed_scale", 1.0))
         self.deterministic = deterministic
 
@@ -117,9 +113,10 @@ class PPOController:
                 f"PPO checkpoint expects {self.obs_dim}-D observations, the task gives {obs.shape[0]}"
                 " (evaluate with the perception and gripper.response_s it was trained with: its .yaml)"
             )
-        for key, value in self.trained_with.items():
-            group, field = key.split(".")
-            if getattr(getattr(task.cfg, group), field) != value:
+        ours = checkpoint.trained_with(task.cfg)
+        for k, value in self.trained_with.items():
+            if ours[k] != value:
+                key = ".".join(checkpoint.TRAINED_WITH[k])
                 raise UserError(f"this PPO policy was trained with {key}={value}: evaluate it with the same ({key}={value})")
         self.task = task
         if not self.deterministic:

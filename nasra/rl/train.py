@@ -77,8 +77,7 @@ def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) 
         "init_log_std": hp.init_log_std,
         "joint_speed_scale": hp.joint_speed_scale,
         "coupling": cfg.gripper.coupling,
-        "action_filter": cfg.cell.action_filter,
-        "response_s": cfg.gripper.response_s,
+        **checkpoint.trained_with(cfg),
         "state_scale": hp.algorithm == "sac",
         "algorithm": hp.algorithm,
     }

@@ -173,10 +173,10 @@ class AssemblyTask:
         [0, 1] mapped onto [alpha_min, alpha_max]; closure = alpha (paper coupling) or its own entry.
         With cell.action_filter w < 1 the joint entries applied are w * action + (1 - w) * the previous
         applied ones (prev_action, in the observation, so the state stays Markov)."""
-        a = np.array(action, dtype=float)
+        a = np.asarray(action, dtype=float)
         w = self.cfg.cell.action_filter
         if w < 1.0:
-            a[:N_ARM] = w * a[:N_ARM] + (1.0 - w) * self.prev_action[:N_ARM]
+            a = np.concatenate([w * a[:N_ARM] + (1.0 - w) * self.prev_action[:N_ARM], a[N_ARM:]])
         lo, hi = self.alpha_range
         alpha = lo + float(np.clip(a[6], 0.0, 1.0)) * (hi - lo)
         closure = alpha if self.n_action == 7 else float(np.clip(a[7], 0.0, 1.0))
@@ -247,9 +247,7 @@ class AssemblyTask:
     def _implied_action(self, cmd: Command) -> np.ndarray:
         """The 7/8-D action a scripted command corresponds to (for the smoothness term)."""
         qd = cmd.qd if cmd.qd is not None else self.data.qvel[:N_ARM]
-        lo, hi = self.alpha_range
-        a_alpha = 0.0 if hi == lo else (cmd.alpha - lo) / (hi - lo)
-        a = [*np.clip(qd / self.servo.speed_limit, -1, 1), a_alpha]
+        a = [*np.clip(qd / self.servo.speed_limit, -1, 1), self._alpha_action(cmd.alpha)]
         return np.asarray(a if self.n_action == 7 else a + [cmd.closure])
 
     # --------------------------------------------------------------- success
@@ -345,9 +343,13 @@ class AssemblyTask:
         """The regulator's actual alpha (and closure, decoupled) in action units; empty when it has no lag."""
         if not self.has_regulator:
             return []
-        lo, hi = self.alpha_range
-        a = 0.0 if hi == lo else (self.alpha - lo) / (hi - lo)
+        a = self._alpha_action(self.alpha)
         return [np.array([a] if self.n_action == 7 else [a, self.closure])]
+
+    def _alpha_action(self, alpha: float) -> float:
+        """alpha in action units: [alpha_min, alpha_max] -> [0, 1] (command_from_action's inverse)."""
+        lo, hi = self.alpha_range
+        return 0.0 if hi == lo else (alpha - lo) / (hi - lo)
 
     def _compose(self, own: list, tcp: np.ndarray, part_pos: np.ndarray, yaw: float, target: np.ndarray, latent: list) -> np.ndarray:
         """The flat observation (ObsLayout order): the robot's own sensing, then the part and seat poses."""
