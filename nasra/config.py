@@ -283,6 +283,7 @@ class PPOConfig(TrainConfig):
     clip_epsilon: float = 0.2
     entropy_coeff: float = 1e-3
     critic_coeff: float = 0.5
+    desired_kl: float | None = None  # None: constant lr (the paper); a KL: lr adapted per epoch toward it (rsl_rl's schedule)
 
 
 @dataclass
@@ -415,6 +416,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     _check(0 <= hp.in_hand_starts <= 1, "controller.hparams.in_hand_starts", "must lie in [0, 1]")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")
+        _check(hp.desired_kl is None or hp.desired_kl > 0, "controller.hparams.desired_kl", f"a KL target > 0 or null, got {hp.desired_kl}")
     else:
         _check(0 < hp.tau <= 1, "controller.hparams.tau", "must lie in (0, 1]")
     _check(hp.lr > 0, "controller.hparams.lr", "must be > 0")

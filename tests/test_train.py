@@ -10,6 +10,7 @@ import torch
 from nasra.cli import main
 from nasra.rl import checkpoint
 from nasra.rl.models import make_actor, set_initial_alpha
+from nasra.rl.ppo import LR_BOUNDS, adapted_lr
 
 SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
 
@@ -53,6 +54,20 @@ def test_resume_continues_frames_and_optimizer(tmp_path):
     mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
     hist = mlflow.tracking.MlflowClient().get_metric_history(first["mlflow_run_id"], "frames_per_s")
     assert sorted(m.step for m in hist) == [512, 1024, 1536, 2048]
+
+
+def test_adaptive_lr_follows_the_kl_and_is_kept_by_the_checkpoint(tmp_path):
+    assert adapted_lr(3e-4, kl=0.05, desired_kl=0.01) == pytest.approx(2e-4)  # overshoot: smaller steps
+    assert adapted_lr(3e-4, kl=0.001, desired_kl=0.01) == pytest.approx(4.5e-4)  # undershoot: larger steps
+    assert adapted_lr(3e-4, kl=0.01, desired_kl=0.01) == 3e-4
+    assert adapted_lr(LR_BOUNDS[1], kl=0.0, desired_kl=0.01) == LR_BOUNDS[1]
+    # a KL target no update reaches: the lr grows by 1.5 after each of the 4 iterations' single epoch
+    run_dir = train(tmp_path, "kl", "controller.hparams.desired_kl=10.0", "controller.hparams.epochs=1")
+    state = checkpoint.load(run_dir / "checkpoints" / checkpoint.FINAL)
+    assert state["optim"]["param_groups"][0]["lr"] == pytest.approx(3e-4 * 1.5**4)
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    hist = mlflow.tracking.MlflowClient().get_metric_history(state["mlflow_run_id"], "loss/lr")
+    assert [m.value for m in sorted(hist, key=lambda m: m.step)] == pytest.approx([3e-4 * 1.5**k for k in (1, 2, 3, 4)])
 
 
 def test_env_workers_step_distinct_scenes_in_processes(tmp_path, cfg_factory):

@@ -13,6 +13,17 @@ from nasra.config import PPOConfig
 from nasra.rl.models import make_critic
 
 LOSS_STATS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "kl_approx", "clip_fraction", "ESS")
+LR_BOUNDS = (1e-5, 1e-2)
+
+
+def adapted_lr(lr: float, kl: float, desired_kl: float) -> float:
+    """rsl_rl's adaptive schedule: shrink the step by 1.5 when the epoch's KL overshoots twice the target,
+    grow it by 1.5 when the KL stays under half of it; bounded to LR_BOUNDS."""
+    if kl > 2.0 * desired_kl:
+        lr /= 1.5
+    elif kl < 0.5 * desired_kl:
+        lr *= 1.5
+    return min(max(lr, LR_BOUNDS[0]), LR_BOUNDS[1])
 
 
 class PPOLearner:
@@ -44,6 +55,7 @@ class PPOLearner:
         sums: dict[str, float] = {}
         count = 0
         for _ in range(hp.epochs):
+            epoch_kl, epoch_steps = 0.0, 0
             for idx in torch.randperm(flat.numel()).split(hp.minibatch_size):
                 out = self.loss_fn(flat[idx])
                 loss = out["loss_critic"] if critic_only else out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
@@ -56,4 +68,9 @@ class PPOLearner:
                     if k in out.keys():
                         sums[k] = sums.get(k, 0.0) + float(out[k].detach().mean())
                 sums["grad_norm"] = sums.get("grad_norm", 0.0) + float(grad_norm)
-        return {f"loss/{k}": v / count for k, v in sums.items()}
+                epoch_kl, epoch_steps = epoch_kl + float(out["kl_approx"].detach().mean()), epoch_steps + 1
+            if hp.desired_kl is not None and not critic_only:
+                for group in self.optim.param_groups:  # the lr lives in the optimizer state: checkpoints keep it
+                    group["lr"] = adapted_lr(group["lr"], epoch_kl / epoch_steps, hp.desired_kl)
+        stats = {f"loss/{k}": v / count for k, v in sums.items()}
+        return stats | {"loss/lr": self.optim.param_groups[0]["lr"]}
