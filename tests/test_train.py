@@ -70,6 +70,23 @@ def test_adaptive_lr_follows_the_kl_and_is_kept_by_the_checkpoint(tmp_path):
     assert [m.value for m in sorted(hist, key=lambda m: m.step)] == pytest.approx([3e-4 * 1.5**k for k in (1, 2, 3, 4)])
 
 
+def test_in_training_eval_is_the_same_on_two_threads(cfg_factory):
+    """The periodic deterministic evaluation splits its trial seeds over env_threads: the same episodes, the same figures."""
+    from dataclasses import replace
+
+    from nasra.config import train_hparams
+    from nasra.rl.train import deterministic_eval, make_env
+
+    cfg = cfg_factory("train", ["debug=smoke", "cell.horizon_s=0.6", "controller.hparams.eval_trials=3"])
+    hp = train_hparams(cfg)
+    env = make_env(cfg, replace(hp, env_threads=1), seed=0)
+    env.rollout(4, break_when_any_done=False)  # random actions: the observation statistics the policy state copies
+    actor = make_actor(env.observation_spec["observation"].shape[-1], 7, hp.hidden, hp.init_log_std)
+    one, two = (deterministic_eval(cfg, replace(hp, env_threads=k), actor, env) for k in (1, 2))
+    env.close()
+    assert one["eval/return"] < 0 and one == pytest.approx(two, rel=1e-9)
+
+
 def test_env_workers_step_distinct_scenes_in_processes(tmp_path, cfg_factory):
     """controller.hparams.env_workers=2: a TorchRL ParallelEnv of two batched envs, batch [2, n / 2], whose
     workers draw different scenes; a smoke run on it trains to its frame budget."""

@@ -317,14 +317,24 @@ def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainCon
 
 
 def deterministic_eval(cfg: NasraConfig, hp: TrainConfig, actor, env: TransformedEnv) -> dict[str, float]:
-    """Mean-action episodes on fixed trial seeds, through the same controller class `nasra eval` uses."""
+    """Mean-action episodes on fixed trial seeds, through the same controller class `nasra eval` uses; the
+    seeds split over hp.env_threads threads (one task and controller each: the physics releases the GIL)."""
+    from concurrent.futures import ThreadPoolExecutor
+
     from nasra.rl.policy import PPOController
     from nasra.rollout import run_episode
     from nasra.task.assembly import AssemblyTask
 
-    controller = PPOController.from_state(policy_state(actor, env, cfg, hp), deterministic=True)
-    task = AssemblyTask(cfg)
-    recs = [run_episode(task, controller, hp.eval_seed + i) for i in range(hp.eval_trials)]
+    state = policy_state(actor, env, cfg, hp)
+
+    def episodes(seeds: list[int]) -> list[dict]:
+        task, controller = AssemblyTask(cfg), PPOController.from_state(state, deterministic=True)
+        return [run_episode(task, controller, seed) for seed in seeds]
+
+    seeds = [hp.eval_seed + i for i in range(hp.eval_trials)]
+    threads = max(1, min(hp.env_threads, len(seeds)))
+    with ThreadPoolExecutor(threads) as pool:
+        recs = [r for chunk in pool.map(episodes, [seeds[k::threads] for k in range(threads)]) for r in chunk]
     return {
         "eval/success_rate": float(np.mean([r["success"] for r in recs])),
         "eval/return": float(np.mean([r["return"] for r in recs])),
