@@ -3,7 +3,7 @@
     MUJOCO_GL=egl python scripts/alpha_trace.py <out.png> <part> <max trials> [eval overrides]
     e.g. ... runs/alpha_tilt.png housing 30 controller=ppo controller.checkpoint=runs/train/tilt_open_seed0_2m
 
-Runs eval trials 0, 1, ... (as `nasra eval` runs them) until the first trial of <part> in which the part is held
+Runs eval trials 0, 1, ... (seeds eval.seed + i, as `nasra eval` runs them) until the first trial of <part> in which the part is held
 for at least 10 control steps, and plots that trial: α (top, with the held steps shaded), the TCP's distance to
 the grasp pose and the part's distance to its seat (middle), the filtered collision force (bottom). The
 trial is picked by that rule, so it shows the policy when it grips, not its typical trial: the probe
@@ -76,14 +76,14 @@ def main(out: str, part: str, n: int, overrides: list[str]) -> int:
         print(f"alpha_trace.py: no part '{part}' in objects={cfg.objects.name} (parts: {', '.join(known)})", file=sys.stderr)
         return 2
     task, controller = AssemblyTask(cfg), make_controller(cfg)
-    for seed in range(n):
+    for seed in range(cfg.eval.seed, cfg.eval.seed + n):  # trial i: seed eval.seed + i, as in nasra eval
         rec, tr = trace_episode(task, controller, seed)
         if rec["part"] == part and sum(tr["held"]) >= MIN_HELD_STEPS:
             alpha, held = np.asarray(tr["alpha"]), np.asarray(tr["held"])
             print(f"seed {seed}: {part} held {int(held.sum())} steps; mean α held {alpha[held].mean():.2f}, not held {alpha[~held].mean():.2f}")
             plot(out, rec, tr, f"{controller.name}: {' '.join(overrides)}")
             return 0
-    print(f"no {part} trial among seeds 0..{n - 1} held the part for {MIN_HELD_STEPS} steps", file=sys.stderr)
+    print(f"no {part} trial among seeds {cfg.eval.seed}..{cfg.eval.seed + n - 1} held the part for {MIN_HELD_STEPS} steps", file=sys.stderr)
     return 1
 
 
