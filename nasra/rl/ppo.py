@@ -55,7 +55,7 @@ class PPOLearner:
         sums: dict[str, float] = {}
         count = 0
         for _ in range(hp.epochs):
-            epoch_kl, epoch_steps = 0.0, 0
+            kl_before, count_before = sums.get("kl_approx", 0.0), count
             for idx in torch.randperm(flat.numel()).split(hp.minibatch_size):
                 out = self.loss_fn(flat[idx])
                 loss = out["loss_critic"] if critic_only else out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
@@ -68,9 +68,9 @@ class PPOLearner:
                     if k in out.keys():
                         sums[k] = sums.get(k, 0.0) + float(out[k].detach().mean())
                 sums["grad_norm"] = sums.get("grad_norm", 0.0) + float(grad_norm)
-                epoch_kl, epoch_steps = epoch_kl + float(out["kl_approx"].detach().mean()), epoch_steps + 1
             if hp.desired_kl is not None and not critic_only:
+                epoch_kl = (sums["kl_approx"] - kl_before) / (count - count_before)  # this epoch's mean KL
                 for group in self.optim.param_groups:  # the lr lives in the optimizer state: checkpoints keep it
-                    group["lr"] = adapted_lr(group["lr"], epoch_kl / epoch_steps, hp.desired_kl)
+                    group["lr"] = adapted_lr(group["lr"], epoch_kl, hp.desired_kl)
         stats = {f"loss/{k}": v / count for k, v in sums.items()}
         return stats | {"loss/lr": self.optim.param_groups[0]["lr"]}
