@@ -34,7 +34,7 @@ class CellConfig:
     reach_tol: float = 0.03  # reach: success when the tool is this close to the reach target, m
     reach_height: float = 0.1  # reach: the target is this far above the grasp point (open fingers clear the part), m
     timestep: float = 0.002  # physics step, s
-    action_filter: float = 1.0  # a policy's joint-velocity action is applied as w*a + (1-w)*(previous applied); 1: as given (scripted commands bypass it)
+    action_filter: float = 0.2  # a policy's joint-velocity action is applied as w*a + (1-w)*(previous applied); 1: as given, the paper (scripted commands bypass it)
     control_hz: float = 25.0  # policy rate (the paper's 25 Hz); substeps = 1 / (control_hz * timestep)
     horizon_s: float = 10.0  # episode time limit (truncation), s
     integrator: str = "implicit"  # MuJoCo integrator; implicitfast (no Coriolis derivatives) lets held parts spin up and diverge
@@ -94,7 +94,7 @@ class GripperConfig:
     kappa: float = 10.0  # jammed / un-jammed stiffness ratio
     b_soft: float = 0.01  # joint damping at alpha=0, N*m*s/rad (constant damping ratio above)
     max_torque: float = 3.0  # pneumatic torque limit per joint, N*m
-    response_s: float = 0.0  # pneumatic regulator time constant, s: alpha and closure follow the command as a first-order lag (0: instantly, as in the paper)
+    response_s: float = 0.1  # pneumatic regulator time constant, s: alpha and closure follow the command as a first-order lag (0: instantly, as in the paper)
     palm_radius: float = 0.04
     finger_radius: float = 0.036  # radius of the finger roots on the palm
     link_lengths: list[float] = field(default_factory=lambda: [0.045, 0.04, 0.035])
@@ -167,10 +167,10 @@ class RewardConfig:
     w2: float = 1e-4  # weight of ||F_col||^2, the squared collision force (N^2)
     w3: float = 0.01  # weight of ||delta a||^2, the squared action change
     w4: float = 50.0  # weight of I_success, the sparse assembly reward
-    unheld_seat: str = "current"  # R_task's part-to-seat term while the part is not held: current (pushing it counts) or at_release (frozen at the last held step, at the start before any grasp)
-    tilt_length: float = 0.0  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, as before)
+    unheld_seat: str = "at_release"  # R_task's part-to-seat term while the part is not held: current (pushing it counts) or at_release (frozen at the last held step, at the start before any grasp)
+    tilt_length: float = 0.1  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, the paper)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
-    failure: str = "end"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its R_task charged for every step left to the horizon; nasra.task.rewards.absorbing_term)
+    failure: str = "absorbing"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its R_task charged for every step left to the horizon; nasra.task.rewards.absorbing_term)
 
 
 @dataclass
@@ -268,7 +268,7 @@ class TrainConfig:
     bc_lr: float = 1.0e-3  # bc: Adam learning rate
     bc_batch: int = 512  # bc: minibatch size
     critic_warmup_iters: int = 0  # iterations that train only the critic(s) (after bc: keep the cloned actor)
-    init_alpha: float | None = None  # scratch: the initial mode of alpha (None: 0.5, the middle of its bounds)
+    init_alpha: float | None = 0.2  # scratch: the initial mode of alpha (None: 0.5, the middle of its bounds)
     in_hand_starts: float = 0.0  # curriculum: fraction of training episodes that start with the part grasped (evals never)
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
 

@@ -101,23 +101,22 @@ class PPOController:
         self.actor.eval()
         self.norm = ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
         self.obs_dim = state["obs_dim"]
-        self.trained_with = {k: state[k] for k in checkpoint.TRAINED_WITH if k in state}  # absent in older checkpoints
+        self.trained_with = {k: state.get(k, checkpoint.BEFORE_RECORDED[k]) for k in checkpoint.TRAINED_WITH}
         self.scale = action_scale(state["act_dim"], state.get("joint_speed_scale", 1.0))
         self.deterministic = deterministic
 
     def reset(self, task, obs: np.ndarray) -> None:
         from nasra.cli import UserError
 
+        ours = checkpoint.trained_with(task.cfg)
+        differ = " ".join(f"{'.'.join(checkpoint.TRAINED_WITH[k])}={v}" for k, v in self.trained_with.items() if ours[k] != v)
+        if differ:
+            raise UserError(f"this policy was trained with {differ}: evaluate it with the same (add: {differ})")
         if obs.shape[0] != self.obs_dim:
             raise UserError(
                 f"PPO checkpoint expects {self.obs_dim}-D observations, the task gives {obs.shape[0]}"
-                " (evaluate with the perception and gripper.response_s it was trained with: its .yaml)"
+                " (evaluate with the perception it was trained with: its .yaml)"
             )
-        ours = checkpoint.trained_with(task.cfg)
-        for k, value in self.trained_with.items():
-            if ours[k] != value:
-                key = ".".join(checkpoint.TRAINED_WITH[k])
-                raise UserError(f"this PPO policy was trained with {key}={value}: evaluate it with the same ({key}={value})")
         self.task = task
         if not self.deterministic:
             torch.manual_seed(task.seed)
