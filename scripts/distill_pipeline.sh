@@ -2,7 +2,8 @@
 # Distil a trained state policy (the teacher) into a student that sees only its own perception, by DAgger
 # with a privileged teacher (demos.expert=teacher), timed stage by stage:
 #   bash scripts/distill_pipeline.sh <out name> <teacher policy> [overrides for every stage ...]
-# e.g. bash scripts/distill_pipeline.sh pc reports/policy/ppo_bc_w2c.pt perception=pointcloud
+# e.g. bash scripts/distill_pipeline.sh pc reports/policy/ppo_bc_w2c.pt perception=pointcloud experiment=paper_mdp
+# (experiment=paper_mdp: that teacher was trained under the paper's MDP, without the regulator lag and action filter)
 # Round r = 1..ROUNDS (default 4): the student of round r-1 (round 1: the teacher itself) acts on its own
 # observation in EPISODES (default 300) episodes, every step labelled by the teacher from the privileged
 # state view (demos.beta=0: the teacher never acts); then a clone that starts from the teacher's weights and

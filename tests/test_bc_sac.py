@@ -26,7 +26,8 @@ SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
 
 
 def _expert(cfg_factory, *overrides: str):
-    cfg = cfg_factory("demos", ["demos.episodes=1", *overrides])
+    """The scripted experts under the paper's MDP (instant alpha), where the shipped BC extras were recorded."""
+    cfg = cfg_factory("demos", ["demos.episodes=1", "experiment=paper_mdp", *overrides])
     return AssemblyTask(cfg), make_expert(cfg)
 
 
@@ -157,7 +158,7 @@ def test_demos_bc_dagger_and_sac_smoke_runs_end_to_end(tmp_path):
     demos = tmp_path / "demos"
     _cli(tmp_path, "demos", "demos.episodes=3", "demos.workers=1", "demos.keep_failed=true", "debug=smoke", f"hydra.run.dir={demos}")
     obs, act, metas = load_demos([str(demos)])
-    assert obs.shape[1] == 60 and act.shape == (len(obs), 7) and metas[0]["episodes"] == 3
+    assert obs.shape[1] == 61 and act.shape == (len(obs), 7) and metas[0]["episodes"] == 3
     bc = tmp_path / "bc"
     _cli(tmp_path, "train", "controller=ppo_bc", *SMOKE, f"controller.hparams.demos=[{demos}]", "controller.hparams.bc_epochs=2",
          f"hydra.run.dir={bc}")  # fmt: skip
@@ -189,15 +190,15 @@ def test_a_student_cloned_from_its_teacher_starts_as_the_teacher(tmp_path, capsy
     """demos.expert=teacher labels with a trained policy; init=bc with init_policy=<that policy> clones from its
     weights and keeps its normalization, so on the teacher's own (state) view the clone's error starts at zero,
     while a clone from scratch on the same labels starts far off."""
-    teacher = "reports/policy/ppo_bc_w2c.pt"
+    teacher = "reports/policy/ppo_bc_w2c.pt"  # trained under the paper's MDP
     demos = tmp_path / "demos"
-    _cli(tmp_path, "demos", "demos.expert=teacher", f"demos.teacher={teacher}", "demos.episodes=2", "demos.workers=1",
+    _cli(tmp_path, "demos", "experiment=paper_mdp", "demos.expert=teacher", f"demos.teacher={teacher}", "demos.episodes=2", "demos.workers=1",
          "demos.keep_failed=true", "debug=smoke", f"hydra.run.dir={demos}")  # fmt: skip
     errors = {}
     for name, extra in (("student", [f"controller.hparams.init_policy={teacher}"]), ("scratch", [])):
         capsys.readouterr()
-        _cli(tmp_path, "train", "controller=bc_dagger", *SMOKE, f"controller.hparams.demos=[{demos}]", "controller.hparams.bc_epochs=1",
-             *extra, f"hydra.run.dir={tmp_path / name}")  # fmt: skip
+        _cli(tmp_path, "train", "controller=bc_dagger", *SMOKE, "experiment=paper_mdp", f"controller.hparams.demos=[{demos}]",
+             "controller.hparams.bc_epochs=1", *extra, f"hydra.run.dir={tmp_path / name}")  # fmt: skip
         line = next(x for x in capsys.readouterr().out.splitlines() if "mean |mode - demo|" in x)
         errors[name] = float(line.split("mean |mode - demo|")[1].split("->")[0])
     assert errors["student"] < 1e-3 < 0.05 < errors["scratch"], errors

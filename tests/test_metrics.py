@@ -47,8 +47,9 @@ def test_grasp_contacts_are_not_collisions():
 
 def test_open_loop_substeps_are_the_mj_step_loop_bit_for_bit():
     """A held command's substeps run in one mujoco.rollout call; the same episode stepped by a Python
-    loop of mj_step (with pushes and noise on) gives the same state exactly and the same peak forces."""
-    cfg = compose_config("sim", ["perturbation.rate_hz=2.0"])
+    loop of mj_step (with pushes and noise on) gives the same state exactly and the same peak forces. The loop
+    applies each command at once, so the regulator lag is off here (gripper.response_s=0)."""
+    cfg = compose_config("sim", ["perturbation.rate_hz=2.0", "gripper.response_s=0.0"])
     fast, loop = AssemblyTask(cfg), AssemblyTask(cfg)
     fast.reset(3)
     loop.reset(3)

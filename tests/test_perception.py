@@ -251,27 +251,32 @@ def test_cnn_pixels_show_the_part_and_the_encoder_trains_with_the_policy(cfg_fac
         np.testing.assert_allclose(ctrl.action(obs), actor(td[:1].clone())["action"][0].numpy(), atol=1e-5)
 
 
-def test_teacher_sees_the_state_view_of_a_pointcloud_step(cfg_factory, pointcloud_task):
+def test_teacher_sees_the_state_view_of_a_pointcloud_step(cfg_factory):
     """demos.expert=teacher: under pointcloud, task.privileged_obs is exactly what perception=state observes
     at the same step of the same trial, and the teacher's label is the state policy's action on it."""
     from nasra.rl.demos import TeacherExpert
     from nasra.rl.policy import PPOController
 
-    state = AssemblyTask(cfg_factory("sim", []))
-    s = state.layout.slices()
-    a, _ = state.reset(4)
-    b, _ = pointcloud_task.reset(4)
-    teacher = TeacherExpert("reports/policy/ppo_bc_w2c.pt", 0.5)
-    teacher.reset(pointcloud_task, b)
-    same = PPOController(checkpoint="reports/policy/ppo_bc_w2c.pt")
-    same.reset(state, a)
-    for _ in range(5):
-        np.testing.assert_array_equal(pointcloud_task.privileged_obs, a)
-        assert np.abs(b[s["part_pos"]] - a[s["part_pos"]]).max() > 0  # the student's own view differs
-        label = teacher.action(b, {})
-        np.testing.assert_array_equal(label, same.action(a))
-        a, *_ = state.step(state.command_from_action(label * same.scale))
-        b, *_ = pointcloud_task.step(pointcloud_task.command_from_action(label * same.scale))
+    paper = ["experiment=paper_mdp"]  # the teacher was trained under the paper's MDP
+    state = AssemblyTask(cfg_factory("sim", paper))
+    pointcloud_task = AssemblyTask(cfg_factory("sim", [*POINTCLOUD, *paper]))
+    try:
+        s = state.layout.slices()
+        a, _ = state.reset(4)
+        b, _ = pointcloud_task.reset(4)
+        teacher = TeacherExpert("reports/policy/ppo_bc_w2c.pt", 0.5)
+        teacher.reset(pointcloud_task, b)
+        same = PPOController(checkpoint="reports/policy/ppo_bc_w2c.pt")
+        same.reset(state, a)
+        for _ in range(5):
+            np.testing.assert_array_equal(pointcloud_task.privileged_obs, a)
+            assert np.abs(b[s["part_pos"]] - a[s["part_pos"]]).max() > 0  # the student's own view differs
+            label = teacher.action(b, {})
+            np.testing.assert_array_equal(label, same.action(a))
+            a, *_ = state.step(state.command_from_action(label * same.scale))
+            b, *_ = pointcloud_task.step(pointcloud_task.command_from_action(label * same.scale))
+    finally:
+        pointcloud_task.perception.frames.camera.close()
 
 
 @pytest.mark.parametrize("held_z", [True, False])

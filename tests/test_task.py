@@ -73,7 +73,7 @@ def test_eq1_on_hand_built_terms():
 
 
 def test_step_reward_equals_eq1_of_its_terms():
-    cfg = compose_config("sim", [])
+    cfg = compose_config("sim", ["reward.tilt_length=0", "reward.unheld_seat=current"])  # R_task as the paper writes it
     task = AssemblyTask(cfg)
     task.reset(1)
     rng = np.random.default_rng(0)
@@ -94,7 +94,7 @@ def test_tilt_term_measures_the_tool_axis_from_straight_down_at_any_yaw():
     """reward.tilt_length: spinning the wrist about the tool axis leaves the tilt alone; bending wrist 2 (an
     axis across the tool) by 0.3 rad tilts it by 0.3 rad, up to the home pose's own ~2 degrees; and the
     step's task term is the positional one minus tilt_length times that tilt."""
-    task = AssemblyTask(compose_config("sim", ["reward.tilt_length=0.25"]))
+    task = AssemblyTask(compose_config("sim", ["reward.tilt_length=0.25", "reward.unheld_seat=current"]))
     task.reset(1)
     m, d = task.model, task.data
     base = task.tool_tilt()
@@ -135,7 +135,7 @@ def test_hold_shaping_is_potential_based_and_sums_to_zero_over_a_seated_episode(
 
 @pytest.mark.parametrize("unheld_seat", ["current", "at_release"])
 def test_pushing_the_part_counts_only_under_the_current_seat_term(unheld_seat):
-    task = AssemblyTask(compose_config("sim", [f"reward.unheld_seat={unheld_seat}", "perturbation=off"]))
+    task = AssemblyTask(compose_config("sim", [f"reward.unheld_seat={unheld_seat}", "reward.tilt_length=0", "perturbation=off"]))
     task.reset(1)
     seat0 = task.seat_distance()
     qa = task.ids.part_qpos  # shove the free part 8 cm toward its seat, as a push along the table would

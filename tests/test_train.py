@@ -25,7 +25,7 @@ def test_smoke_run_checkpoint_loads_in_eval(tmp_path, capsys):
     run_dir = train(tmp_path, "t")
     final = run_dir / "checkpoints" / checkpoint.FINAL
     state = torch.load(final, weights_only=True)  # plain tensors and values only
-    assert state["frames"] == 2048 and state["obs_dim"] == 60 and state["act_dim"] == 7
+    assert state["frames"] == 2048 and state["obs_dim"] == 61 and state["act_dim"] == 7
     eval_dir = tmp_path / "e"
     main(["eval", "controller=ppo", f"controller.checkpoint={run_dir}", "eval.trials=2", "eval.workers=1", "cell.horizon_s=1.0",
           f"hydra.run.dir={eval_dir}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
@@ -37,7 +37,19 @@ def test_smoke_run_checkpoint_loads_in_eval(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:  # a task setting the policy was not trained under: refused, one line
         main(["eval", "controller=ppo", f"controller.checkpoint={run_dir}", "eval.trials=1", "eval.workers=1", "cell.action_filter=0.5",
               f"hydra.run.dir={tmp_path / 'e2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
-    assert exc.value.code == 2 and "trained with cell.action_filter=1.0" in capsys.readouterr().err
+    assert exc.value.code == 2 and "trained with cell.action_filter=0.2" in capsys.readouterr().err
+
+
+def test_a_policy_saved_before_the_settings_were_recorded_counts_as_the_papers_mdp(tmp_path, capsys):
+    """reports/policy/ppo_bc.pt has no action_filter / response_s keys: it was trained without filter or lag, so
+    today's defaults are refused in one line that names both, and experiment=paper_mdp evaluates it."""
+    args = ["eval", "controller=ppo_bc", "controller.checkpoint=reports/policy/ppo_bc.pt", "eval.trials=1", "eval.workers=1",
+            "cell.horizon_s=0.4", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"]  # fmt: skip
+    with pytest.raises(SystemExit) as exc:
+        main([*args, f"hydra.run.dir={tmp_path / 'e1'}"])
+    assert exc.value.code == 2 and "trained with cell.action_filter=1.0 gripper.response_s=0.0" in capsys.readouterr().err
+    main([*args, "experiment=paper_mdp", f"hydra.run.dir={tmp_path / 'e2'}"])
+    assert (pd.read_parquet(tmp_path / "e2" / "trials.parquet")["steps"] == 10).all()
 
 
 def test_resume_continues_frames_and_optimizer(tmp_path):
@@ -96,7 +108,7 @@ def test_env_workers_step_distinct_scenes_in_processes(tmp_path, cfg_factory):
     try:
         env.set_seed(0)
         obs = env.reset()["observation"]
-        assert obs.shape == (2, 2, 60)
+        assert obs.shape == (2, 2, 61)  # 60 + the regulator's actual alpha (gripper.response_s > 0)
         assert not torch.allclose(obs[0], obs[1])  # not the same episodes twice
     finally:
         env.close()
