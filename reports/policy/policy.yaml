@@ -3,6 +3,7 @@ cell:
   reach_tol: 0.03
   reach_height: 0.1
   timestep: 0.002
+  action_filter: 0.2
   control_hz: 25.0
   horizon_s: 10.0
   integrator: implicit
@@ -96,6 +97,7 @@ gripper:
   kappa: 10.0
   b_soft: 0.01
   max_torque: 3.0
+  response_s: 0.1
   palm_radius: 0.04
   finger_radius: 0.036
   link_lengths:
@@ -165,6 +167,8 @@ noise:
   part_pos: 0.002
   part_yaw: 0.03
   target_pos: 0.0005
+  depth: 0.002
+  occlusion: 0.0
 perturbation:
   rate_hz: 0.3
   force_n:
@@ -180,8 +184,17 @@ reward:
   w2: 0.0001
   w3: 0.01
   w4: 50.0
+  unheld_seat: at_release
+  tilt_length: 0.1
+  hold_potential: 0.0
+  failure: absorbing
 perception:
   kind: state
+  width: 320
+  height: 240
+  held_z: true
+  weights: null
+  pretrained: true
 logger:
   tracking_uri: null
   experiment: nasra
@@ -191,13 +204,16 @@ controller:
   checkpoint: null
   deterministic: true
   hparams:
+    algorithm: ppo
     total_frames: 2000000
     num_envs: 32
     frames_per_batch: 4096
     env_threads: 2
+    env_workers: 1
     epochs: 5
     minibatch_size: 512
     lr: 0.0003
+    desired_kl: null
     gamma: 0.99
     lmbda: 0.95
     clip_epsilon: 0.2
@@ -208,12 +224,23 @@ controller:
     - 256
     - 256
     init_log_std: -1.0
+    init_alpha: 0.2
     reward_scale: 0.1
     joint_speed_scale: 0.5
     checkpoint_every_frames: 100000
     eval_every_frames: 200000
     eval_trials: 20
     eval_seed: 1000000
+    init: scratch
+    init_policy: null
+    demos: []
+    bc_epochs: 30
+    bc_lr: 0.001
+    bc_batch: 512
+    critic_warmup_iters: 0
+    in_hand_starts: 0.0
+    collector:
+      kind: local
 eval:
   trials: 500
   seed: 0
@@ -229,6 +256,12 @@ report:
   - pid_rigid
   - impedance_soft
   - ppo
+  extras:
+  - ppo_in_hand
+  - bc_dagger
+  - ppo_bc
+  - ppo_bc_w2c
+  - sac
   eval_runs:
     seen:
       pid_rigid: null
@@ -244,10 +277,39 @@ report:
   allow_missing: false
   alpha_figure: true
   log_mlflow: true
-bench: null
+  sweep: null
+bench:
+  sections:
+  - physics
+  - env
+  - train
+  - sb3
+  - latency
+  num_envs: 32
+  frames: 16384
+  env_steps: 100
+demos:
+  expert: reactive
+  teacher: null
+  episodes: 500
+  seed: 2000000
+  joint_speed_scale: 0.5
+  squeeze: 1.0
+  reactive: {}
+  learner: null
+  beta: 0.5
+  keep_failed: false
+  workers: null
+server:
+  host: 127.0.0.1
+  port: 5000
+  backend_store_uri: null
+  artifacts_destination: null
+  workers: 2
+  allowed_hosts: null
 experiment: null
 debug: null
-seed: 0
+seed: 1
 resume: null
 out: null
 noise_enabled: true
