@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
-UNHELD_SEAT = ("current", "at_release")
+UNHELD_SEAT = ("current", "at_release", "no_gain")
 FAILURES = ("end", "absorbing")
 INITS = ("scratch", "bc", "policy")
 EXPERTS = ("reactive", "planner", "teacher")
@@ -167,7 +167,7 @@ class RewardConfig:
     w2: float = 1e-4  # weight of ||F_col||^2, the squared collision force (N^2)
     w3: float = 0.01  # weight of ||delta a||^2, the squared action change
     w4: float = 50.0  # weight of I_success, the sparse assembly reward
-    unheld_seat: str = "at_release"  # R_task's part-to-seat term while the part is not held: current (pushing it counts) or at_release (frozen at the last held step, at the start before any grasp)
+    unheld_seat: str = "at_release"  # R_task's part-to-seat term while the part is not held: current (pushing it counts), at_release (frozen at the last held step, at the start before any grasp) or no_gain (the worse of the two: moving the part without holding it earns nothing, and a part that falls or rolls away after a release costs)
     tilt_length: float = 0.1  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, the paper)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
     failure: str = "absorbing"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its R_task charged for every step left to the horizon; nasra.task.rewards.absorbing_term)

@@ -133,20 +133,23 @@ def test_hold_shaping_is_potential_based_and_sums_to_zero_over_a_seated_episode(
     assert task.held and task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]["reward_hold_shaping"] == 0.0
 
 
-@pytest.mark.parametrize("unheld_seat", ["current", "at_release"])
-def test_pushing_the_part_counts_only_under_the_current_seat_term(unheld_seat):
+@pytest.mark.parametrize("unheld_seat", ["current", "at_release", "no_gain"])
+@pytest.mark.parametrize("toward", [True, False])
+def test_moving_the_unheld_part_counts_as_each_seat_term_says(unheld_seat, toward):
+    """Shove the free part 8 cm along the table, toward its seat (as a push would) or away (as a dropped part
+    rolling off would): current counts both, at_release neither, no_gain only the loss."""
     task = AssemblyTask(compose_config("sim", [f"reward.unheld_seat={unheld_seat}", "reward.tilt_length=0", "perturbation=off"]))
     task.reset(1)
     seat0 = task.seat_distance()
-    qa = task.ids.part_qpos  # shove the free part 8 cm toward its seat, as a push along the table would
+    qa = task.ids.part_qpos
     gap = task.cell.seat_pos[:2] - task.data.qpos[qa : qa + 2]
-    task.data.qpos[qa : qa + 2] += 0.08 * gap / np.linalg.norm(gap)
+    task.data.qpos[qa : qa + 2] += (0.08 if toward else -0.08) * gap / np.linalg.norm(gap)
     mujoco.mj_forward(task.model, task.data)
     info = task.step(task.command_from_action(np.zeros(7)))[4]
     seat, grasp = task.seat_distance(), np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
-    assert not info["held"] and seat < seat0 - 0.05
-    expect = seat if unheld_seat == "current" else seat0
-    assert info["reward_task"] == pytest.approx(-(expect + grasp))
+    assert not info["held"] and (seat < seat0 - 0.05 if toward else seat > seat0 + 0.05)
+    counted = unheld_seat == "current" or (unheld_seat == "no_gain" and not toward)
+    assert info["reward_task"] == pytest.approx(-((seat if counted else seat0) + grasp))
 
 
 def test_truncation_at_horizon_not_termination():

@@ -225,8 +225,10 @@ class AssemblyTask:
 
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
         seat_distance = 0.0 if self.reach_only else self.seat_distance()
-        if self.cfg.reward.unheld_seat == "at_release" and not self.held:
-            seat_distance = self.seat_at_release  # moving the part without holding it (pushing) earns nothing
+        unheld_seat = self.cfg.reward.unheld_seat
+        if unheld_seat != "current" and not self.held:  # moving the part without holding it (pushing) earns nothing
+            frozen = self.seat_at_release
+            seat_distance = frozen if unheld_seat == "at_release" else max(frozen, seat_distance)  # no_gain: losses count
         else:
             self.seat_at_release = seat_distance
         terms = {
