@@ -152,6 +152,30 @@ def test_moving_the_unheld_part_counts_as_each_seat_term_says(unheld_seat, towar
     assert info["reward_task"] == pytest.approx(-((seat if counted else seat0) + grasp))
 
 
+@pytest.mark.parametrize("grasp_fingers", [2, 3])
+def test_a_two_finger_pinch_hands_over_to_the_seat_stage_only_when_grasp_fingers_allows(grasp_fingers):
+    """Open a grasped gear's hand slowly until exactly two fingers press on it (seed 2: at closure 0.4).
+    It is still "held" for the metrics; the reward's seat stage counts it under grasp_fingers=2, while under 3
+    R_task goes back to the first stage: the tool-to-grasp-pose distance again, the seat term frozen."""
+    from nasra.control.hybrid import Command
+
+    cfg = compose_config("sim", [f"reward.grasp_fingers={grasp_fingers}", "reward.tilt_length=0", "perturbation=off", "gripper.response_s=0.0"])
+    task = AssemblyTask(cfg)
+    task.reset(2, in_hand=True)
+    assert task.cell.part.kind == "gear" and task.meter.fingers_on_part() == 3
+    for closure in np.linspace(1.0, 0.0, 21):
+        seat_before = task.seat_distance()
+        info = task.step(Command(task.alpha_range[1], float(closure), qd=np.zeros(6)))[4]
+        if task.meter.fingers_on_part() < 3:
+            break
+        assert info["reward_task"] == pytest.approx(-task.seat_distance())  # three fingers: the seat stage either way
+    assert task.meter.fingers_on_part() == 2 and info["held"]
+    grasp = task.grasp_distance()
+    assert grasp > 0.005  # the two predictions below differ by this much
+    expected = -task.seat_distance() if grasp_fingers == 2 else -(seat_before + grasp)
+    assert info["reward_task"] == pytest.approx(expected)
+
+
 def test_truncation_at_horizon_not_termination():
     cfg = compose_config("sim", ["cell.horizon_s=0.4"])
     task = AssemblyTask(cfg)

@@ -141,6 +141,7 @@ class AssemblyTask:
         self.meter.attach(d)
         self.seat_at_release = 0.0 if self.reach_only else self.seat_distance()
         self.held = self.ever_held = in_hand and self.meter.fingers_on_part() >= 2
+        self.grasped = in_hand and self.meter.fingers_on_part() >= self.cfg.reward.grasp_fingers
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
     def _grasp_at_start(self, close_steps: int = 8) -> None:
@@ -214,7 +215,9 @@ class AssemblyTask:
             or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
             or not np.isfinite(d.qpos).all()
         )
-        held_before, self.held = self.held, meter.fingers_on_part() >= 2
+        fingers = meter.fingers_on_part()
+        self.held = fingers >= 2  # the metrics' and the success test's "held"
+        grasped_before, self.grasped = self.grasped, fingers >= self.cfg.reward.grasp_fingers  # the reward's
         self.ever_held |= self.held
         success = self._update_success(d.time)
         part_pos = d.xpos[self.ids.part_body]
@@ -226,17 +229,17 @@ class AssemblyTask:
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
         seat_distance = 0.0 if self.reach_only else self.seat_distance()
         unheld_seat = self.cfg.reward.unheld_seat
-        if unheld_seat != "current" and not self.held:  # moving the part without holding it (pushing) earns nothing
+        if unheld_seat != "current" and not self.grasped:  # moving the part without holding it (pushing) earns nothing
             frozen = self.seat_at_release
             seat_distance = frozen if unheld_seat == "at_release" else max(frozen, seat_distance)  # no_gain: losses count
         else:
             self.seat_at_release = seat_distance
         terms = {
-            "task": rewards.task_term(self.grasp_distance(), seat_distance, self.held, self.tool_tilt(), self.cfg.reward.tilt_length),
+            "task": rewards.task_term(self.grasp_distance(), seat_distance, self.grasped, self.tool_tilt(), self.cfg.reward.tilt_length),
             "collision": rewards.collision_term(step_collision),
             "smoothness": rewards.smoothness_term(action, self.prev_action),
             "success": rewards.success_term(success),
-            "hold_shaping": rewards.hold_shaping(held_before, self.held, terminated),
+            "hold_shaping": rewards.hold_shaping(grasped_before, self.grasped, terminated),
         }
         terms["absorbing"] = rewards.absorbing_term(terms["task"], self.max_steps - self.step_count, bool(failure))
         reward = rewards.total(self.cfg.reward, terms)
