@@ -17,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
 UNHELD_SEAT = ("current", "at_release", "no_gain")
+GRASP_TERMS = ("first_stage", "both_stages")
 FAILURES = ("end", "absorbing")
 INITS = ("scratch", "bc", "policy")
 EXPERTS = ("reactive", "planner", "teacher")
@@ -170,6 +171,7 @@ class RewardConfig:
     unheld_seat: str = "at_release"  # R_task's part-to-seat term while the part is not held: current (pushing it counts), at_release (frozen at the last held step, at the start before any grasp) or no_gain (the worse of the two: moving the part without holding it earns nothing, and a part that falls or rolls away after a release costs)
     tilt_length: float = 0.1  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, the paper)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
+    grasp_term: str = "first_stage"  # R_task's tool-to-grasp-pose distance: first_stage (until the part is held, the paper's staging) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
     grasp_fingers: int = 2  # fingers pressing on the part for R_task's hand-over to the seat stage (and hold_potential's Phi): 2 counts a two-finger pinch, 3 only an enveloping grasp; "held" in the metrics and stats stays >= 2
     failure: str = "absorbing"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its R_task charged for every step left to the horizon; nasra.task.rewards.absorbing_term)
 
@@ -455,6 +457,7 @@ def validate(c: NasraConfig) -> None:
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")
+    _check(c.reward.grasp_term in GRASP_TERMS, "reward.grasp_term", f"unknown '{c.reward.grasp_term}' (choose from {', '.join(GRASP_TERMS)})")
     _check(c.reward.grasp_fingers in (2, 3), "reward.grasp_fingers", f"must be 2 or 3 (of the hand's three fingers), got {c.reward.grasp_fingers}")
     _check(c.reward.failure in FAILURES, "reward.failure", f"unknown '{c.reward.failure}' (choose from {', '.join(FAILURES)})")
     g = c.gripper

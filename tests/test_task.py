@@ -176,6 +176,17 @@ def test_a_two_finger_pinch_hands_over_to_the_seat_stage_only_when_grasp_fingers
     assert info["reward_task"] == pytest.approx(expected)
 
 
+@pytest.mark.parametrize("grasp_term", ["first_stage", "both_stages"])
+def test_the_grasp_offset_counts_while_held_only_under_both_stages(grasp_term):
+    """A grasped start holds the gear about 7 mm off the grasp point; only both_stages charges that offset."""
+    task = AssemblyTask(compose_config("sim", [f"reward.grasp_term={grasp_term}", "reward.tilt_length=0", "perturbation=off"]))
+    task.reset(2, in_hand=True)
+    info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]
+    grasp = task.grasp_distance()
+    assert info["held"] and grasp > 0.005
+    assert info["reward_task"] == pytest.approx(-(task.seat_distance() + (grasp if grasp_term == "both_stages" else 0.0)))
+
+
 def test_truncation_at_horizon_not_termination():
     cfg = compose_config("sim", ["cell.horizon_s=0.4"])
     task = AssemblyTask(cfg)

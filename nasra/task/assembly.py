@@ -228,14 +228,15 @@ class AssemblyTask:
 
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
         seat_distance = 0.0 if self.reach_only else self.seat_distance()
-        unheld_seat = self.cfg.reward.unheld_seat
+        rw = self.cfg.reward
+        unheld_seat = rw.unheld_seat
         if unheld_seat != "current" and not self.grasped:  # moving the part without holding it (pushing) earns nothing
             frozen = self.seat_at_release
             seat_distance = frozen if unheld_seat == "at_release" else max(frozen, seat_distance)  # no_gain: losses count
         else:
             self.seat_at_release = seat_distance
         terms = {
-            "task": rewards.task_term(self.grasp_distance(), seat_distance, self.grasped, self.tool_tilt(), self.cfg.reward.tilt_length),
+            "task": rewards.task_term(self.grasp_distance(), seat_distance, self.grasped, self.tool_tilt(), rw.tilt_length, rw.grasp_term == "both_stages"),
             "collision": rewards.collision_term(step_collision),
             "smoothness": rewards.smoothness_term(action, self.prev_action),
             "success": rewards.success_term(success),

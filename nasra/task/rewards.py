@@ -9,13 +9,17 @@ import numpy as np
 from nasra.config import RewardConfig
 
 
-def task_term(grasp_distance: float, seat_distance: float, held: bool, tool_tilt: float = 0.0, tilt_length: float = 0.0) -> float:
+def task_term(
+    grasp_distance: float, seat_distance: float, held: bool, tool_tilt: float = 0.0, tilt_length: float = 0.0, grasp_held: bool = False
+) -> float:
     """R_task: negative staged distance. Before the part is held: tool-to-grasp-pose plus part-to-seat;
     once held only part-to-seat remains, so the term is continuous at the hand-over (tool at grasp pose).
+    grasp_held keeps the tool-to-grasp-pose distance in the held stage too (reward.grasp_term=both_stages):
+    an off-centre grasp then costs its offset on every step of the carry.
     tilt_length > 0 makes it a distance to the target *pose* (the paper's wording): the tool axis's angle
     from straight down (rad, yaw-free: a three-finger hand grasps from above at any yaw) counts as
     tilt_length metres per radian, in both stages, so it too is continuous at the hand-over."""
-    return -(seat_distance + (0.0 if held else grasp_distance) + tilt_length * tool_tilt)
+    return -(seat_distance + (grasp_distance if grasp_held or not held else 0.0) + tilt_length * tool_tilt)
 
 
 def collision_term(collision_force: float) -> float:
