@@ -1,12 +1,14 @@
 """Where does a policy let go of the part? Replays eval trials 0..n-1 and prints every drop (held -> not held):
 
-    MUJOCO_GL=egl python scripts/drop_probe.py 20 controller=ppo controller.checkpoint=reports/policy/policy.pt
+    MUJOCO_GL=egl python scripts/drop_probe.py 20 [--stiff-when-held] controller=ppo controller.checkpoint=reports/policy/policy.pt
 
 the part's height above its seat and its lateral distance from the seat axis on the last held step, the α
 commanded on the drop step, and the lateral distance 25 control steps (1 s) later; then a summary that splits
 the drops at 4 cm above the seat (a release in mid-air, not onto the table or into the seat). Under
 reward.unheld_seat=at_release the part-to-seat term is frozen at its value on the last held step, so whatever
-the part does after a mid-air release is not charged. Each trial runs as `nasra eval` runs it.
+the part does after a mid-air release is not charged. --stiff-when-held overrides the policy's α (and so the
+closure) with its maximum on every step on which the part is held: are the drops releases or slips out of the
+grip? Each trial runs as `nasra eval` runs it.
 """
 
 from __future__ import annotations
@@ -29,9 +31,24 @@ def _state(task: AssemblyTask, info: dict) -> tuple[bool, float, float, float]:
     return bool(info["held"]), float(np.linalg.norm(offset[:2])), float(offset[2]), float(info["stiffness"])
 
 
-def main(n: int, overrides: list[str]) -> None:
+def stiff_when_held(controller, alpha_max: float) -> None:
+    """Wrap the controller's act: α = closure = alpha_max whenever the part is held."""
+    act = controller.act
+
+    def act_stiff(obs, info):
+        cmd = act(obs, info)
+        if info.get("held"):
+            cmd.alpha = cmd.closure = alpha_max
+        return cmd
+
+    controller.act = act_stiff
+
+
+def main(n: int, overrides: list[str], stiff: bool = False) -> None:
     cfg = compose_config("eval", overrides)
     task, controller = AssemblyTask(cfg), make_controller(cfg)
+    if stiff:
+        stiff_when_held(controller, task.alpha_range[1])
     drops = []  # (height above seat, lateral, lateral LATER_STEPS later)
     for seed in range(n):
         steps: list[tuple[bool, float, float, float]] = []  # held, lateral, height above the seat, alpha
@@ -57,6 +74,7 @@ def main(n: int, overrides: list[str]) -> None:
 
 if __name__ == "__main__":
     if len(sys.argv) < 2 or not sys.argv[1].isdigit():
-        print("usage: python scripts/drop_probe.py <n trials> [eval overrides]", file=sys.stderr)
+        print("usage: python scripts/drop_probe.py <n trials> [--stiff-when-held] [eval overrides]", file=sys.stderr)
         sys.exit(2)
-    main(int(sys.argv[1]), sys.argv[2:])
+    rest = sys.argv[2:]
+    main(int(sys.argv[1]), [a for a in rest if a != "--stiff-when-held"], "--stiff-when-held" in rest)

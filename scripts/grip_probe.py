@@ -5,9 +5,10 @@ part kind:
     MUJOCO_GL=egl python scripts/grip_probe.py 12 controller=ppo controller.checkpoint=reports/policy/policy.pt
 
 the share of those steps with only two fingers on the part (a pinch), the tool's offset from the part's grasp point
-across the tool axis (an off-centre grasp) and along it, and the part's angular speed in the hand. A part that
-swings in an off-centre grip slides out in a fast carry; under the default reward.grasp_term=first_stage R_task
-stops counting the grasp offset once the part is held. Each trial runs as `nasra eval` runs it.
+across the tool axis (an off-centre grasp) and along it, and the part's angular speed in the hand. Under the
+default reward.grasp_term=first_stage R_task stops counting the grasp offset once the part is held; the
+from-scratch policies grip off-centre and their parts turn in the hand (reports/README.md, Session 14). Each
+trial runs as `nasra eval` runs it.
 """
 
 from __future__ import annotations

@@ -6,6 +6,6 @@ w4: 50.0    # sparse success reward
 tilt_length: 0.1     # R_task to the target pose, not only position: the tool's tilt from straight down counts this many m per rad (0: position only, the paper); 0.1 ~ the fingers' length
 hold_potential: 0.0  # not in Eq. 1 (0: off): potential-based shaping c*(Phi(s')-Phi(s)), Phi = 1 while the part is held; leaves the optimal policy unchanged
 grasp_term: first_stage  # R_task's tool-to-grasp-pose distance: first_stage (until held, the paper) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
-grasp_fingers: 2     # fingers on the part for R_task's hand-over to the seat stage: 2 (a pinch counts) or 3 (only an enveloping grasp; a pinch slips out in a fast carry)
+grasp_fingers: 2     # fingers on the part for R_task's hand-over to the seat stage: 2 (a pinch counts) or 3 (only an enveloping grasp: a pinch, or a two-finger push, earns nothing)
 failure: absorbing   # a failure (part off the table): absorbing (R_task charged for the steps left) or end (rewards stop, the paper; with R_task < 0 every step, failing early pays)
 unheld_seat: at_release  # R_task's seat term while the part is not held: at_release (frozen at the last held step), no_gain (the worse of frozen and current: a part that falls away after a release costs) or current (the paper; pushing the part counts)
