@@ -140,8 +140,9 @@ class AssemblyTask:
         self.jac = np.zeros((6, m.nv))
         self.meter.attach(d)
         self.seat_at_release = 0.0 if self.reach_only else self.seat_distance()
-        self.held = self.ever_held = in_hand and self.meter.fingers_on_part() >= 2
-        self.grasped = in_hand and self.meter.fingers_on_part() >= self.cfg.reward.grasp_fingers
+        fingers = self.meter.fingers_on_part() if in_hand else 0
+        self.held = self.ever_held = fingers >= 2
+        self.grasped = fingers >= self.cfg.reward.grasp_fingers
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
     def _grasp_at_start(self, close_steps: int = 8) -> None:
@@ -215,9 +216,10 @@ class AssemblyTask:
             or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
             or not np.isfinite(d.qpos).all()
         )
+        rw = self.cfg.reward
         fingers = meter.fingers_on_part()
         self.held = fingers >= 2  # the metrics' and the success test's "held"
-        grasped_before, self.grasped = self.grasped, fingers >= self.cfg.reward.grasp_fingers  # the reward's
+        grasped_before, self.grasped = self.grasped, fingers >= rw.grasp_fingers  # the reward's
         self.ever_held |= self.held
         success = self._update_success(d.time)
         part_pos = d.xpos[self.ids.part_body]
@@ -228,7 +230,6 @@ class AssemblyTask:
 
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
         seat_distance = 0.0 if self.reach_only else self.seat_distance()
-        rw = self.cfg.reward
         unheld_seat = rw.unheld_seat
         if unheld_seat != "current" and not self.grasped:  # moving the part without holding it (pushing) earns nothing
             frozen = self.seat_at_release
@@ -243,7 +244,7 @@ class AssemblyTask:
             "hold_shaping": rewards.hold_shaping(grasped_before, self.grasped, terminated),
         }
         terms["absorbing"] = rewards.absorbing_term(terms["task"], self.max_steps - self.step_count, bool(failure))
-        reward = rewards.total(self.cfg.reward, terms)
+        reward = rewards.total(rw, terms)
         self.prev_action = action
         obs = self._observe() if not diverged else np.zeros(self.layout.dim)
         info = self._info(terms, step_collision, step_assembly)
