@@ -107,11 +107,18 @@ def format_summary(name: str, objects: str, s: dict[str, float]) -> str:
     return (
         f"{name} on {objects} parts, {s['trials']} trials\n"
         f"  success     {pct * s['success_rate']:5.1f} %  (Wilson 95 %: {pct * s['success_ci_low']:.1f}-{pct * s['success_ci_high']:.1f})\n"
-        f"  cycle time  {s['cycle_time_s']:5.2f} s  (successes; bootstrap 95 %: {s['cycle_time_ci_low']:.2f}-{s['cycle_time_ci_high']:.2f})\n"
-        f"  peak impact {s['peak_force_mean_n']:5.1f} N  mean (95 %: {s['peak_force_ci_low']:.1f}-{s['peak_force_ci_high']:.1f}), p95 {s['peak_force_p95_n']:.1f} N\n"
+        + cycle_line(s)
+        + f"  peak impact {s['peak_force_mean_n']:5.1f} N  mean (95 %: {s['peak_force_ci_low']:.1f}-{s['peak_force_ci_high']:.1f}), p95 {s['peak_force_p95_n']:.1f} N\n"
         f"  safety idx  {s['safety_index']:5.3f}    max(0, 1 - F_peak / F_limit), trial mean"
         + alpha_line(s)
     )
+
+
+def cycle_line(s: dict[str, float]) -> str:
+    """The summary's cycle time line: a mean over the successful trials, so n/a when there were none."""
+    if not np.isfinite(s["cycle_time_s"]):
+        return "  cycle time    n/a    (no successful trial)\n"
+    return f"  cycle time  {s['cycle_time_s']:5.2f} s  (successes; bootstrap 95 %: {s['cycle_time_ci_low']:.2f}-{s['cycle_time_ci_high']:.2f})\n"
 
 
 def alpha_line(s: dict[str, float]) -> str:

@@ -8,7 +8,7 @@ import pytest
 from scipy import stats as sps
 
 from nasra.cli import main
-from nasra.evaluate import TRIALS_FILE, summarize
+from nasra.evaluate import TRIALS_FILE, format_summary, summarize
 from nasra.stats import bootstrap_mean, wilson
 
 SHORT = ["cell.horizon_s=0.8"]
@@ -77,6 +77,13 @@ def test_summary_arithmetic():
     assert s["success_rate"] == 0.75 and s["cycle_time_s"] == 5.0
     assert s["peak_force_mean_n"] == 28.0
     assert s["safety_index"] == pytest.approx(np.mean([0.9, 0.5, 1.0, 0.8]))
+    assert "cycle time   5.00 s" in format_summary("x", "seen", s)
+
+
+def test_summary_without_a_success_prints_no_cycle_time():
+    df = pd.DataFrame({"success": [False, False], "cycle_time_s": [np.nan, np.nan], "peak_impact_force_n": [3.0, 0.0], "return": [1.0, 2.0]})
+    text = format_summary("x", "seen", summarize(df, f_limit=140.0))
+    assert "cycle time    n/a    (no successful trial)" in text and "nan" not in text
 
 
 def test_mlflow_run_holds_what_report_needs(tmp_path):
