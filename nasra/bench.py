@@ -145,6 +145,7 @@ def policy_latency_ms(cfg: NasraConfig, calls: int = 500) -> float:
     """Median wall time of one PPO action (normalize + actor, deterministic), state perception."""
     import torch
 
+    from nasra.rl import checkpoint
     from nasra.rl.models import make_actor
     from nasra.rl.policy import PPOController
     from nasra.task.assembly import action_dim, obs_layout
@@ -152,7 +153,8 @@ def policy_latency_ms(cfg: NasraConfig, calls: int = 500) -> float:
     obs_dim, act_dim = obs_layout(cfg).dim, action_dim(cfg)
     actor = make_actor(obs_dim, act_dim, [256, 256], -1.0)
     state = {"actor": actor.state_dict(), "obs_loc": torch.zeros(obs_dim), "obs_scale": torch.ones(obs_dim), "obs_dim": obs_dim,
-             "act_dim": act_dim, "hidden": [256, 256], "init_log_std": -1.0, "joint_speed_scale": 0.5}  # fmt: skip
+             "act_dim": act_dim, "hidden": [256, 256], "init_log_std": -1.0, "joint_speed_scale": 0.5,
+             **checkpoint.trained_with(cfg)}  # fmt: skip  (an untrained actor "trained" under this config's MDP)
     ctrl = PPOController.from_state(state)
     task = AssemblyTask(cfg)
     obs, _ = task.reset(0)

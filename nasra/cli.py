@@ -144,5 +144,7 @@ def main(argv: list[str] | None = None) -> None:
     hydra.main(config_path=str(CONF_DIR), config_name=config_name, version_base="1.3")(task)()
 
 
-if __name__ == "__main__":
-    main()
+if __name__ == "__main__":  # python -m nasra.cli: run the package's module, so that its UserError is the class the
+    from nasra.cli import main as package_main  # other modules raise (this file, run as __main__, has its own copy)
+
+    package_main()

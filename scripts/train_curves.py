@@ -22,10 +22,13 @@ from nasra.tracking import tracking_uri
 
 def binned(steps: np.ndarray, values: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
     """Mean of the values in each ((k - 1) * width, k * width] frame bin that holds any: (the bins' upper edges,
-    the last one cut to the run's last frame; the means)."""
+    the means). A last bin less than half full (a run's end just past an edge) is merged into the one before."""
     k = np.ceil(steps / width).astype(int)
+    last = k.max()
+    if last > k.min() and steps.max() - (last - 1) * width < width / 2:
+        k[k == last] = last - 1
     edges = np.unique(k)
-    return np.minimum(edges * width, int(steps.max())), np.array([values[k == e].mean() for e in edges])
+    return edges * width, np.array([values[k == e].mean() for e in edges])
 
 
 def _run_id(client, prefix: str) -> str:
@@ -43,6 +46,8 @@ def main(argv: list[str]) -> None:
     ap.add_argument("--metric", default="train/held_fraction")
     ap.add_argument("--bin", type=int, default=100_000, help="frames per averaging bin")
     args = ap.parse_args(argv)
+    if args.bin <= 0:
+        raise UserError(f"--bin {args.bin}: must be a positive number of frames")
     pairs = [r for r in args.runs if "=" in r and not r.startswith("logger.")]
     if not pairs or any(not p.split("=", 1)[0] for p in pairs):
         raise UserError("give at least one RUN=LABEL pair (RUN: an MLflow run id or a unique prefix of one)")

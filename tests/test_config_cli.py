@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from nasra.cli import CONF_DIR, compose_config, main
@@ -83,3 +84,10 @@ def test_export_xml_loads_in_mujoco(tmp_path: Path):
     main(["export-xml", f"out={out}", f"hydra.run.dir={tmp_path / 'run'}"])
     model = mujoco.MjModel.from_xml_path(str(out))
     assert model.nu == 6 + 9  # six arm servos, nine finger-joint actuators
+
+
+def test_bench_latency_runs_under_the_default_mdp():
+    from nasra.bench import policy_latency_ms
+
+    ms = policy_latency_ms(compose_config("sim", []), calls=5)  # raised "this policy was trained with ..." before
+    assert np.isfinite(ms) and ms > 0.0
