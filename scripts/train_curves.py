@@ -48,9 +48,10 @@ def main(argv: list[str]) -> None:
     args = ap.parse_args(argv)
     if args.bin <= 0:
         raise UserError(f"--bin {args.bin}: must be a positive number of frames")
-    pairs = [r for r in args.runs if "=" in r and not r.startswith("logger.")]
-    if not pairs or any(not p.split("=", 1)[0] for p in pairs):
-        raise UserError("give at least one RUN=LABEL pair (RUN: an MLflow run id or a unique prefix of one)")
+    pairs = [r for r in args.runs if not r.startswith("logger.")]
+    bad = [p for p in pairs if not p.split("=", 1)[0] or "=" not in p]
+    if not pairs or bad:
+        raise UserError(f"{bad[0] if bad else 'no run'}: give RUN=LABEL pairs (RUN: an MLflow run id or a unique prefix of one)")
     cfg = compose_config("report", [r for r in args.runs if r.startswith("logger.")])
     from mlflow.tracking import MlflowClient
 
