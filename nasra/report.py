@@ -29,6 +29,7 @@ from nasra.evaluate import summarize
 from nasra.report_inputs import LABELS, OBJECT_SETS, EvalRun, Inputs, gather, label, missing_message
 from nasra.rollout import ALPHA_PHASES
 from nasra.stats import discordant, mcnemar_exact, mcnemar_midp, wilcoxon_paired, wilson
+from nasra.task.metrics import FORCE_RESOLUTION_N
 
 # Table 1 and section 5.3 of the paper
 PAPER = {
@@ -69,7 +70,7 @@ def paired(a: pd.DataFrame, b: pd.DataFrame) -> dict[str, Any]:
     both = m["success_a"].astype(bool) & m["success_b"].astype(bool)
     fa, fb = m["peak_impact_force_n_a"].to_numpy(float), m["peak_impact_force_n_b"].to_numpy(float)
     ca, cb = m.loc[both, "cycle_time_s_a"].to_numpy(float), m.loc[both, "cycle_time_s_b"].to_numpy(float)
-    p_f, nz_f = wilcoxon_paired(fa, fb)
+    p_f, nz_f = wilcoxon_paired(fa, fb, zero_below=FORCE_RESOLUTION_N)  # older evals hold ~1e-15 N of float residue
     p_c, nz_c = wilcoxon_paired(ca, cb)
     return {
         "pairs": len(m),
@@ -258,7 +259,8 @@ def write_table1(stage: Path, rows: list[dict], tests: list[dict], cfg: NasraCon
             "",
             "McNemar: exact two-sided binomial test on the discordant pairs, p = min(1, 2 P(X ≤ min(b, c))), X ~ Bin(b + c, 1/2); "
             "mid-p subtracts P(X = min(b, c)). Wilcoxon signed-rank (scipy.stats.wilcoxon, two-sided, zero differences dropped) on "
-            "the per-seed differences of peak impact force (all pairs) and cycle time (pairs where both seated the part).",
+            f"the per-seed differences of peak impact force (all pairs; a difference of at most {FORCE_RESOLUTION_N:g} N counts as zero: "
+            "nasra.task.metrics.FORCE_RESOLUTION_N) and cycle time (pairs where both seated the part).",
         ]
         if not all(t["same_parts"] for t in tests):
             md.append("\n**Warning**: some paired seeds drew different parts: the runs were not made with the same eval config.")

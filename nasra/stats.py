@@ -62,14 +62,15 @@ def discordant(a: np.ndarray, b: np.ndarray) -> tuple[int, int]:
     return int(np.sum(a & ~b)), int(np.sum(~a & b))
 
 
-def wilcoxon_paired(a: np.ndarray, b: np.ndarray) -> tuple[float, int]:
+def wilcoxon_paired(a: np.ndarray, b: np.ndarray, zero_below: float = 0.0) -> tuple[float, int]:
     """Wilcoxon signed-rank test of paired values a - b (scipy.stats.wilcoxon, two-sided, zero differences
-    dropped, exact distribution for small samples without ties). Returns (p, number of non-zero pairs);
-    p is nan with no non-zero difference."""
+    dropped, exact distribution for small samples without ties). |a - b| <= zero_below counts as zero (a
+    measurement's resolution). Returns (p, number of non-zero pairs); p is nan with no non-zero difference."""
     from scipy.stats import wilcoxon
 
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
     d = d[np.isfinite(d)]
+    d[np.abs(d) <= zero_below] = 0.0
     nz = int(np.count_nonzero(d))
     if nz == 0:
         return (float("nan"), 0)

@@ -33,15 +33,19 @@ def test_impact_peak_survives_halving_the_timestep():
 
 
 def test_grasp_contacts_are_not_collisions():
-    """PID-Rigid seats a part holding it with two or more fingers: pad-part contacts do not count in F_col."""
+    """PID-Rigid seats a part holding it with two or more fingers: pad-part contacts do not count in F_col,
+    and with no other contact F_col is exactly zero, not the float residue of subtracting the grasp from
+    robot-vs-anything (1.5e-15 N on this trial before FORCE_RESOLUTION_N)."""
     from nasra.control import make_controller
     from nasra.rollout import run_episode
 
     cfg = compose_config("eval", ["controller=pid_rigid", "noise=off", "perturbation=off"])
     task = AssemblyTask(cfg)
-    grip = []
-    rec = run_episode(task, make_controller(cfg), seed=1, on_step=lambda t, info: grip.append(t.meter.fingers_on_part()))
-    assert rec["success"] and max(grip) >= 2  # the part was held by two or more fingers
+    log = []
+    rec = run_episode(task, make_controller(cfg), seed=1, on_step=lambda t, info: log.append((t.meter.fingers_on_part(), info["collision_force"])))
+    held = [force for fingers, force in log if fingers >= 2]
+    assert rec["success"] and len(held) > 20  # the part was held by two or more fingers through the carry
+    assert all(force == 0.0 for force in held)
     assert rec["peak_impact_force_n"] < 5.0
 
 

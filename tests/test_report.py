@@ -163,6 +163,10 @@ def test_wilcoxon_signed_rank_exact_small_sample():
     p, n = wilcoxon_paired(np.array([1.0, 2, 3, 4, 5, 7]), np.array([0.0, 0, 0, 0, 0, 7]))
     assert n == 5 and p == pytest.approx(2 / 32)
     assert math.isnan(wilcoxon_paired(np.ones(4), np.ones(4))[0])
+    # differences within a measurement's resolution are zero: float residue does not make pairs
+    p, n = wilcoxon_paired(np.array([1.0, 2, 3, 4, 5, 3e-15]), np.array([0.0, 0, 0, 0, 0, 1e-15]), zero_below=1e-6)
+    assert n == 5 and p == pytest.approx(2 / 32)
+    assert wilcoxon_paired(np.array([3e-15]), np.array([1e-15]))[1] == 1  # without it, the residue is a pair
 
 
 def test_table1_and_unseen_equal_the_numbers_recomputed_from_the_trials(store, tmp_path):

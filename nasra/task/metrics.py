@@ -21,6 +21,10 @@ COLLISION, ASSEMBLY = 0, 1
 _FORCE = 1 << int(mujoco.mjtConDataField.mjCONDATA_FORCE)
 _MAXFORCE = 2  # contact-sensor reduction: keep the `num` largest contacts, each in its contact frame
 SLOTS = {"robot_any": 48, "grasp": 16, "part_any": 64, "part_robot": 32}
+# F_col subtracts the grasp (tens of N) from robot-vs-anything, the assembly force part-vs-robot from
+# part-vs-anything: with no other contact the difference is float residue (about 1e-15 N), not a force.
+# A per-step sum below this counts as no contact, so a contact-free trial's peak is 0.0 N exactly.
+FORCE_RESOLUTION_N = 1e-6
 
 
 def _contact_sensor(spec: mujoco.MjSpec, name: str, obj: tuple, ref: tuple | None, num: int) -> None:
@@ -82,6 +86,7 @@ class ContactMeter:
         """Advance the filtered collision and assembly forces (N) by one physics step."""
         np.abs(self.view, out=self.buf)
         np.dot(self.weights, self.buf, out=self.raw)
+        self.raw[self.raw < FORCE_RESOLUTION_N] = 0.0
         c, a = self.raw
         self.collision += self.a * (c - self.collision)
         self.assembly += self.a * (a - self.assembly)
@@ -90,6 +95,7 @@ class ContactMeter:
         """sample() for each row of a (substeps x nsensordata) record in turn; the peak filtered
         collision and assembly forces over these substeps (zero if none is positive)."""
         raw = np.abs(sensordata[:, self.window]) @ self.weights.T
+        raw[raw < FORCE_RESOLUTION_N] = 0.0
         a, c, s = self.a, self.collision, self.assembly
         peak_c = peak_s = 0.0
         for raw_c, raw_s in raw.tolist():
