@@ -86,8 +86,7 @@ class ContactMeter:
         """Advance the filtered collision and assembly forces (N) by one physics step."""
         np.abs(self.view, out=self.buf)
         np.dot(self.weights, self.buf, out=self.raw)
-        self.raw[self.raw < FORCE_RESOLUTION_N] = 0.0
-        c, a = self.raw
+        c, a = (0.0 if f < FORCE_RESOLUTION_N else f for f in self.raw.tolist())  # no mask array per physics step
         self.collision += self.a * (c - self.collision)
         self.assembly += self.a * (a - self.assembly)
 
