@@ -172,6 +172,7 @@ class RewardConfig:
     tilt_length: float = 0.1  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, the paper)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
     grasp_term: str = "first_stage"  # R_task's tool-to-grasp-pose distance: first_stage (until the part is held, the paper's staging) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
+    seat_when_lifted: bool = False  # R_task's part-to-seat term moves only while the held part is off the table (with unheld_seat at_release or no_gain): dragging a held part along the table earns nothing, only lifting it toward the seat does
     grasp_fingers: int = 2  # fingers pressing on the part for R_task's hand-over to the seat stage (and hold_potential's Phi): 2 counts a two-finger pinch, 3 only an enveloping grasp; "held" in the metrics and stats stays >= 2
     failure: str = "absorbing"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its R_task charged for every step left to the horizon; nasra.task.rewards.absorbing_term)
 
@@ -458,6 +459,7 @@ def validate(c: NasraConfig) -> None:
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")
     _check(c.reward.grasp_term in GRASP_TERMS, "reward.grasp_term", f"unknown '{c.reward.grasp_term}' (choose from {', '.join(GRASP_TERMS)})")
+    _check(not (c.reward.seat_when_lifted and c.reward.unheld_seat == "current"), "reward.seat_when_lifted", "needs reward.unheld_seat at_release or no_gain (under current the seat term always moves)")
     _check(c.reward.grasp_fingers in (2, 3), "reward.grasp_fingers", f"must be 2 or 3 (of the hand's three fingers), got {c.reward.grasp_fingers}")
     _check(c.reward.failure in FAILURES, "reward.failure", f"unknown '{c.reward.failure}' (choose from {', '.join(FAILURES)})")
     g = c.gripper

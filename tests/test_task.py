@@ -195,22 +195,58 @@ def test_truncation_at_horizon_not_termination():
     assert flags[-1] == (False, True) and all(f == (False, False) for f in flags[:-1])
 
 
-def _lift(task: AssemblyTask, steps: int = 15) -> tuple[float, int]:
-    """Raise the tool at 0.1 m/s with the grip closed; (rise of the part in m, steps it was held)."""
+def _move_tool(task: AssemblyTask, velocity, steps: int = 15) -> tuple[float, int, list[dict]]:
+    """Move the tool at a constant linear velocity (m/s) with the grip closed; (rise of the part in m,
+    steps it was held, the steps' infos)."""
     import mujoco
 
     from nasra.control.hybrid import Command
 
     z0 = task.data.xpos[task.ids.part_body][2]
     jac = np.zeros((6, task.model.nv))
-    held = 0
+    held, infos = 0, []
     for _ in range(steps):
         mujoco.mj_jacSite(task.model, task.data, jac[:3], jac[3:], task.ids.tcp)
         j = jac[:, :6]
-        qd = j.T @ np.linalg.solve(j @ j.T + 1e-4 * np.eye(6), np.array([0, 0, 0.1, 0, 0, 0]))
-        _, _, _, _, info = task.step(Command(task.alpha_range[1], 1.0, qd=qd))
-        held += info["held"]
-    return task.data.xpos[task.ids.part_body][2] - z0, held
+        qd = j.T @ np.linalg.solve(j @ j.T + 1e-4 * np.eye(6), np.r_[velocity, 0, 0, 0])
+        infos.append(task.step(Command(task.alpha_range[1], 1.0, qd=qd))[4])
+        held += infos[-1]["held"]
+    return task.data.xpos[task.ids.part_body][2] - z0, held, infos
+
+
+def _lift(task: AssemblyTask, steps: int = 15) -> tuple[float, int]:
+    """Raise the tool at 0.1 m/s with the grip closed; (rise of the part in m, steps it was held)."""
+    return _move_tool(task, [0, 0, 0.1], steps)[:2]
+
+
+@pytest.mark.parametrize("lifted_only", [False, True])
+def test_dragging_a_held_part_along_the_table_counts_only_without_seat_when_lifted(lifted_only):
+    """A grasped start (the gear of seed 2), pressed onto the table and dragged 4 cm toward its seat with the
+    hand: the seat term counts the drag by default, stays frozen under reward.seat_when_lifted; lifted off
+    the table, the held gear's seat term moves in both."""
+    cfg = compose_config("sim", [f"reward.seat_when_lifted={lifted_only}", "reward.tilt_length=0", "perturbation=off", "noise=off"])
+    task = AssemblyTask(cfg)
+    task.reset(2, in_hand=True)  # held 4 mm above the table
+    _move_tool(task, [0, 0, -0.1], steps=3)
+    assert task.meter.part_on_table()
+    seat0 = task.seat_distance()
+    gap = task.cell.seat_pos[:2] - task.data.site_xpos[task.ids.tcp][:2]
+    _, held, infos = _move_tool(task, [*(0.1 * gap / np.linalg.norm(gap)), -0.01], steps=10)
+    assert held == 10 and task.meter.part_on_table() and task.seat_distance() < seat0 - 0.02  # dragged, still on the table
+    if lifted_only:
+        assert {i["reward_task"] for i in infos} == {infos[0]["reward_task"]} and -infos[0]["reward_task"] > task.seat_distance() + 0.02
+    else:
+        assert infos[-1]["reward_task"] == pytest.approx(-task.seat_distance())
+    rise, held, infos = _move_tool(task, [0, 0, 0.1], steps=10)
+    assert rise > 0.02 and held == 10 and not task.meter.part_on_table()
+    assert infos[-1]["reward_task"] == pytest.approx(-task.seat_distance())  # carried: counts either way
+
+
+def test_seat_when_lifted_needs_a_frozen_seat_term():
+    from nasra.config import ConfigError
+
+    with pytest.raises(ConfigError, match="reward.seat_when_lifted"):
+        compose_config("sim", ["reward.seat_when_lifted=true", "reward.unheld_seat=current"])
 
 
 def test_in_hand_start_holds_the_part_and_the_curriculum_mixes_starts():

@@ -200,6 +200,7 @@ class AssemblyTask:
         if law is None:  # the command is held: all substeps in one C call
             step_collision, step_assembly = meter.sample_substeps(self.open_loop.run(m, d))
         else:  # a torque law closes the loop at every physics step
+            meter.begin_control_step()
             for _ in range(self.substeps):
                 self.servo.command_torque(d, law(d))
                 step(m, d)
@@ -231,7 +232,8 @@ class AssemblyTask:
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
         seat_distance = 0.0 if self.reach_only else self.seat_distance()
         unheld_seat = rw.unheld_seat
-        if unheld_seat != "current" and not self.grasped:  # moving the part without holding it (pushing) earns nothing
+        carried = self.grasped and not (rw.seat_when_lifted and meter.part_on_table())  # dragging on the table is not carrying
+        if unheld_seat != "current" and not carried:  # moving the part without holding it (pushing) earns nothing
             frozen = self.seat_at_release
             seat_distance = frozen if unheld_seat == "at_release" else max(frozen, seat_distance)  # no_gain: losses count
         else:

@@ -20,7 +20,7 @@ from nasra import names
 COLLISION, ASSEMBLY = 0, 1
 _FORCE = 1 << int(mujoco.mjtConDataField.mjCONDATA_FORCE)
 _MAXFORCE = 2  # contact-sensor reduction: keep the `num` largest contacts, each in its contact frame
-SLOTS = {"robot_any": 48, "grasp": 16, "part_any": 64, "part_robot": 32}
+SLOTS = {"robot_any": 48, "grasp": 16, "part_any": 64, "part_robot": 32, "part_table": 8}
 # F_col subtracts the grasp (tens of N) from robot-vs-anything, the assembly force part-vs-robot from
 # part-vs-anything: with no other contact the difference is float residue (about 1e-15 N), not a force.
 # A per-step sum below this counts as no contact, so a contact-free trial's peak is 0.0 N exactly.
@@ -41,13 +41,15 @@ def _contact_sensor(spec: mujoco.MjSpec, name: str, obj: tuple, ref: tuple | Non
 
 def add_force_sensors(spec: mujoco.MjSpec) -> None:
     """MuJoCo contact sensors whose normal components make F_col and the assembly force in C, inside
-    mj_step: robot-vs-anything, each finger-vs-part (the grasp), part-vs-anything, part-vs-robot."""
+    mj_step: robot-vs-anything, each finger-vs-part (the grasp), part-vs-anything, part-vs-robot; and
+    part-vs-table (is the part on the table: reward.seat_when_lifted)."""
     xbody, body = mujoco.mjtObj.mjOBJ_XBODY, mujoco.mjtObj.mjOBJ_BODY
     _contact_sensor(spec, "f_robot_any", (xbody, names.ARM_BASE), None, SLOTS["robot_any"])
     for f in range(names.N_FINGERS):
         _contact_sensor(spec, f"f_grasp{f}", (xbody, names.finger_root(f)), (body, names.PART), SLOTS["grasp"])
     _contact_sensor(spec, "f_part_any", (body, names.PART), None, SLOTS["part_any"])
     _contact_sensor(spec, "f_part_robot", (body, names.PART), (xbody, names.ARM_BASE), SLOTS["part_robot"])
+    _contact_sensor(spec, "f_part_table", (body, names.PART), (body, names.TABLE), SLOTS["part_table"])
 
 
 class ContactMeter:
@@ -76,10 +78,15 @@ class ContactMeter:
         self.view = np.zeros(0)  # bound to an MjData by attach()
         self.buf = np.zeros(hi - lo)
         self.raw = np.zeros(2)
+        self.table_normals = normals("f_part_table")
+        self.sensordata = np.zeros(0)
+        self.table_force = 0.0  # the largest part-on-table normal force of the current control step
 
     def attach(self, data: mujoco.MjData) -> None:
         """Bind to one MjData (a view on its sensordata: no allocation per step) and zero the filter."""
         self.view = data.sensordata[self.window]
+        self.sensordata = data.sensordata
+        self.table_force = 0.0
         self.collision = self.assembly = 0.0
 
     def sample(self) -> None:
@@ -89,6 +96,7 @@ class ContactMeter:
         c, a = (0.0 if f < FORCE_RESOLUTION_N else f for f in self.raw.tolist())  # no mask array per physics step
         self.collision += self.a * (c - self.collision)
         self.assembly += self.a * (a - self.assembly)
+        self.table_force = max(self.table_force, float(np.abs(self.sensordata[self.table_normals]).sum()))
 
     def sample_substeps(self, sensordata: np.ndarray) -> tuple[float, float]:
         """sample() for each row of a (substeps x nsensordata) record in turn; the peak filtered
@@ -102,12 +110,22 @@ class ContactMeter:
             s += a * (raw_s - s)
             peak_c, peak_s = max(peak_c, c), max(peak_s, s)
         self.collision, self.assembly = c, s
+        self.table_force = float(np.abs(sensordata[:, self.table_normals]).sum(axis=1).max())
         return peak_c, peak_s
 
     def fingers_on_part(self, min_force: float = 0.05) -> int:
         """Number of distinct fingers pressing on the part now."""
         per_finger = self.finger_weights @ np.abs(self.view)
         return int((per_finger > min_force).sum())
+
+    def part_on_table(self, min_force: float = 0.05) -> bool:
+        """Whether the part pressed on the table at any physics step of this control step (a dragged part
+        hops: one step's contacts would miss it). sample_substeps sets this; the one-step path (sample)
+        accumulates it after begin_control_step()."""
+        return self.table_force > min_force
+
+    def begin_control_step(self) -> None:
+        self.table_force = 0.0
 
 
 def safety_index(peak_force: float, f_limit: float) -> float:
