@@ -87,13 +87,15 @@ def env_vs_raw(cfg: NasraConfig, steps: int = 250, seed: int = 0, repeats: int =
     }
 
 
-def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int, workers: int = 1) -> float:
-    """Frames/s of the batched TorchRL env under random actions (workers > 1: a ParallelEnv of batched envs)."""
+def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int, workers: int = 1, balanced: bool = True) -> float:
+    """Frames/s of the batched TorchRL env under random actions (workers > 1: a ParallelEnv of batched envs;
+    balanced=False: each thread steps a fixed half of the tasks, as before 2026-12-18)."""
     import torch
 
+    from nasra.envs.torchrl_env import BatchedAssemblyEnv
     from nasra.rl.train import batched_env
 
-    env = batched_env(cfg, num_envs, threads, workers, seed=0)
+    env = batched_env(cfg, num_envs, threads, workers, seed=0) if balanced else BatchedAssemblyEnv(cfg, num_envs, threads, seed=0, balanced=False)
     td = env.reset()
     td = env.step_and_maybe_reset(env.rand_action(td))[1]  # workers: started
     t0 = time.perf_counter()
@@ -182,9 +184,10 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if "physics" in b.sections:
         physics_table(cfg)
     if "env" in b.sections:
-        for threads, workers in ((1, 1), (2, 1), (1, 2)):
-            rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps, workers)
-            how = f"{threads} thread(s)" if workers == 1 else f"ParallelEnv of {workers} processes x {b.num_envs // workers} envs, {threads} thread each"
+        for threads, workers, balanced in ((1, 1, True), (2, 1, False), (2, 1, True), (1, 2, True)):
+            rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps, workers, balanced)
+            how = f"ParallelEnv of {workers} processes x {b.num_envs // workers} envs, {threads} thread each" if workers > 1 else (
+                "1 thread" if threads == 1 else f"{threads} threads, " + ("jobs shared (the default)" if balanced else "a fixed half of the envs each"))
             print(f"batched TorchRL env, {b.num_envs} envs, {how}, random actions: {rate:.0f} frames/s")
     ours = None
     if "train" in b.sections:

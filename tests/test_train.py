@@ -99,6 +99,28 @@ def test_in_training_eval_is_the_same_on_two_threads(cfg_factory):
     assert one["eval/return"] < 0 and one == pytest.approx(two, rel=1e-9)
 
 
+def test_batched_env_steps_the_same_episodes_however_its_threads_share_the_tasks(cfg_factory):
+    """Two threads taking small jobs from one pool (the default) or a fixed half each, or one thread: the same
+    observations, rewards and ends, step for step, through resets."""
+    from nasra.envs.torchrl_env import BatchedAssemblyEnv
+
+    cfg = cfg_factory("train", ["cell.horizon_s=0.4"])  # 10 steps: resets within the rollout
+    actions = torch.rand(14, 6, 7) * 2 - 1
+    actions[..., 6] = actions[..., 6].abs()
+    rollouts = []
+    for threads, balanced in ((1, True), (2, False), (2, True)):
+        env = BatchedAssemblyEnv(cfg, 6, threads=threads, seed=3, balanced=balanced)
+        assert (env.jobs is not None) == (threads == 2 and balanced)
+        td, steps = env.reset(), []
+        for a in actions:
+            out, td = env.step_and_maybe_reset(td.set("action", a))
+            steps.append(torch.cat([out["next", "observation"], out["next", "reward"], out["next", "done"].float()], -1))
+        env.close()
+        rollouts.append(torch.stack(steps))
+    assert rollouts[0][..., -1].sum() >= 6  # every env ended an episode and was reset
+    assert torch.equal(rollouts[0], rollouts[1]) and torch.equal(rollouts[0], rollouts[2])
+
+
 def test_env_workers_step_distinct_scenes_in_processes(tmp_path, cfg_factory):
     """controller.hparams.env_workers=2: a TorchRL ParallelEnv of two batched envs, batch [2, n / 2], whose
     workers draw different scenes; a smoke run on it trains to its frame budget."""

@@ -1,7 +1,10 @@
 """Batched TorchRL env: one EnvBase with batch_size=[N] stepping N AssemblyTasks (N MjModel/MjData pairs)
 on the shared task code. Threads step chunks of tasks in parallel: mj_step releases the GIL, so on 2 cores
-two chunks overlap their physics. Each chunk always runs on its own thread, so a task's GL context (the
-rendering perceptions) stays current in one thread: EGL refuses a context current in another thread."""
+two chunks overlap their physics. When a perception renders, each chunk always runs on its own thread, so a
+task's GL context stays current in one thread (EGL refuses a context current in another thread). Otherwise
+(perception=state) the step is split into JOBS_PER_THREAD smaller jobs per thread on one shared pool: a part's
+physics costs differ (a gear step about 1.8x a shaft's), and a fixed half of the tasks per thread leaves the
+faster thread waiting for the slower (7.5 % over the ideal split on 32 random-action tasks)."""
 
 from __future__ import annotations
 
@@ -18,10 +21,12 @@ from nasra.task.assembly import AssemblyTask, action_scale
 from nasra.task.assembly import action_dim as cfg_action_dim
 
 INFO_KEYS = ("success", "collision_force", "alpha", "held")
+JOBS_PER_THREAD = 4
 
 
 class BatchedAssemblyEnv(EnvBase):
-    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0, in_hand_starts: float = 0.0):
+    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0, in_hand_starts: float = 0.0,
+                 balanced: bool = True):  # fmt: skip
         super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
         self.cfg = cfg
         self.num_envs = num_envs
@@ -53,6 +58,9 @@ class BatchedAssemblyEnv(EnvBase):
         self.threads = max(1, min(threads, n))
         self.chunks = np.array_split(np.arange(n), self.threads)
         self.pools = [ThreadPoolExecutor(1) for _ in self.chunks] if self.threads > 1 else []  # one thread per chunk
+        renders = any(t.perception is not None for t in self.tasks)
+        self.jobs = None if renders or not balanced or not self.pools else np.array_split(np.arange(n), min(n, self.threads * JOBS_PER_THREAD))
+        self.shared_pool = ThreadPoolExecutor(self.threads) if self.jobs is not None else None  # any job on any thread
         self._set_seed(seed)
 
     def _set_seed(self, seed: int | None) -> None:
@@ -99,7 +107,11 @@ class BatchedAssemblyEnv(EnvBase):
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict["action"].detach().numpy().astype(np.float64) * self.scale
-        self._map(lambda idx: self._step_some(idx, actions), self.chunks)
+        if self.shared_pool is not None:  # the threads take the next job as they finish one: balanced
+            for f in [self.shared_pool.submit(self._step_some, idx, actions) for idx in self.jobs]:
+                f.result()
+        else:
+            self._map(lambda idx: self._step_some(idx, actions), self.chunks)
         return self._out(reward=True)
 
     def _out(self, reward: bool) -> TensorDictBase:
@@ -117,9 +129,9 @@ class BatchedAssemblyEnv(EnvBase):
         return TensorDict(out, batch_size=self.batch_size)
 
     def close(self, **kwargs) -> None:
-        for pool in self.pools:
+        for pool in [*self.pools, *([self.shared_pool] if self.shared_pool else [])]:
             pool.shutdown()
-        self.pools = []
+        self.pools, self.shared_pool = [], None
         for task in self.tasks:
             task.close()
         super().close(**kwargs)

@@ -1,0 +1,55 @@
+"""How close does a policy bring the held part to its seat, and how? Replays eval trials and prints, per trial,
+the closest approach of the held part (lateral distance from the seat axis and height above the seat), the share
+of held steps on which the part was on the table (dragged, not carried) and where the part ended; then medians
+by part kind:
+
+    MUJOCO_GL=egl python scripts/seat_probe.py 24 controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
+
+Trials are eval.seed + 0..n-1, run as `nasra eval` runs them.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pandas as pd
+
+from nasra.cli import compose_config
+from nasra.control import make_controller
+from nasra.rollout import run_episode
+from nasra.task.assembly import AssemblyTask
+
+
+def trial_row(task: AssemblyTask, controller, seed: int) -> dict:
+    steps = []  # held, on the table, lateral, height above the seat
+
+    def record(t: AssemblyTask, info: dict) -> None:
+        offset = t.data.xpos[t.ids.part_body] - t.cell.seat_pos
+        steps.append((bool(info["held"]), t.meter.part_on_table(), float(np.linalg.norm(offset[:2])), float(offset[2])))
+
+    rec = run_episode(task, controller, seed, record)
+    s = np.array(steps, dtype=float)
+    held = s[:, 0] > 0
+    row = {"seed": seed, "kind": task.cell.part.kind, "success": rec["success"], "held_steps": int(held.sum())}
+    if held.any():
+        closest = np.argmin(np.hypot(s[held, 2], s[held, 3]))
+        row |= {"closest_lateral_cm": 100 * s[held][closest, 2], "closest_height_cm": 100 * s[held][closest, 3], "held_on_table": s[held, 1].mean()}
+    return row | {"final_lateral_cm": 100 * s[-1, 2], "final_height_cm": 100 * s[-1, 3]}
+
+
+def main(n: int, overrides: list[str]) -> None:
+    cfg = compose_config("eval", overrides)
+    task, controller = AssemblyTask(cfg), make_controller(cfg)
+    rows = pd.DataFrame([trial_row(task, controller, cfg.eval.seed + i) for i in range(n)])
+    pd.set_option("display.width", 200)
+    print(rows.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
+    print("\nmedians by part kind (trials in which the part was held):")
+    cols = ["closest_lateral_cm", "closest_height_cm", "held_on_table", "final_lateral_cm"]
+    print(rows[rows.held_steps > 0].groupby("kind")[cols].median().to_string(float_format=lambda x: f"{x:.2f}"))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2 or not sys.argv[1].isdigit():
+        sys.exit("usage: python scripts/seat_probe.py <trials> [eval overrides ...]")
+    main(int(sys.argv[1]), sys.argv[2:])
