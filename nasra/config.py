@@ -170,6 +170,7 @@ class RewardConfig:
     w4: float = 50.0  # weight of I_success, the sparse assembly reward
     unheld_seat: str = "at_release"  # R_task's part-to-seat term while the part is not held: current (pushing it counts), at_release (frozen at the last held step, at the start before any grasp) or no_gain (the worse of the two: moving the part without holding it earns nothing, and a part that falls or rolls away after a release costs)
     tilt_length: float = 0.1  # R_task as a distance to the target pose: the tool's tilt from straight down counts this many m per rad (0: position only, the paper)
+    collision_linear: float = 0.0  # not in Eq. 1 (0: off): a charge per N of F_col on each step, which bites on the 1-10 N contacts that w2's squared term barely charges (3 N: 0.009 at w2 = 1e-3)
     hold_potential: float = 0.0  # c of the shaping c * (Phi(s') - Phi(s)), Phi = 1 while held (0: Eq. 1 exactly; nasra.task.rewards.hold_shaping)
     grasp_term: str = "first_stage"  # R_task's tool-to-grasp-pose distance: first_stage (until the part is held, the paper's staging) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
     seat_when_lifted: bool = False  # R_task's part-to-seat term moves only while the held part is off the table (with unheld_seat at_release or no_gain): dragging a held part along the table earns nothing, only lifting it toward the seat does
@@ -454,7 +455,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
     _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")
     _check(c.cell.seat_clearance >= 0, "cell.seat_clearance", "must be >= 0")
-    for w in ("w1", "w2", "w3", "w4", "hold_potential", "tilt_length"):
+    for w in ("w1", "w2", "w3", "w4", "collision_linear", "hold_potential", "tilt_length"):
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")

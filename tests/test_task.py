@@ -70,6 +70,8 @@ def test_eq1_on_hand_built_terms():
     # continuity at the hand-over: tool exactly at the grasp pose, held or not, same value
     assert rewards.task_term(0.0, 0.4, held=False) == rewards.task_term(0.0, 0.4, held=True) == -0.4
     assert rewards.task_term(0.1, 0.4, held=False) == pytest.approx(-0.5)
+    linear = RewardConfig(w1=2.0, w2=0.5, w3=3.0, w4=10.0, collision_linear=0.25)  # minus 0.25 per N of F_col
+    assert rewards.total(linear, {**terms, "collision_linear": 2.0}) == pytest.approx(rewards.total(w, terms) - 0.5)
 
 
 def test_step_reward_equals_eq1_of_its_terms():
@@ -88,6 +90,25 @@ def test_step_reward_equals_eq1_of_its_terms():
         seat = np.linalg.norm(task.data.xpos[task.ids.part_body] - task.cell.seat_pos)
         grasp = np.linalg.norm(task.data.site_xpos[task.ids.tcp] - task.grasp_point())
         assert info["reward_task"] == pytest.approx(-(seat + (0 if info["held"] else grasp)))
+
+
+def test_collision_linear_charges_the_step_collision_force_once_per_newton():
+    """Press the open hand into the table: on the steps with F_col > 0 the reward with reward.collision_linear=0.1
+    is the default's minus 0.1 per N of that step's F_col, and the same otherwise."""
+    rewards_of = {}
+    for c in (0.0, 0.1):
+        task = AssemblyTask(compose_config("sim", [f"reward.collision_linear={c}", "perturbation=off", "noise=off"]))
+        task.reset(2)
+        steps = []
+        for _ in range(25):
+            qd = np.zeros(6)
+            qd[1] = 0.6  # the shoulder-lift joint drives the open hand down onto the table
+            _, r, *_, info = task.step(task.command_from_action(np.r_[qd, 0.0]))
+            steps.append((r, info["collision_force"]))
+        rewards_of[c] = np.array(steps)
+    base, lin = rewards_of[0.0], rewards_of[0.1]
+    assert np.array_equal(base[:, 1], lin[:, 1]) and (base[:, 1] > 1.0).any()  # the same trajectory, with contacts
+    assert lin[:, 0] == pytest.approx(base[:, 0] - 0.1 * base[:, 1])
 
 
 def test_tilt_term_measures_the_tool_axis_from_straight_down_at_any_yaw():

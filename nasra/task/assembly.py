@@ -241,6 +241,7 @@ class AssemblyTask:
         terms = {
             "task": rewards.task_term(self.grasp_distance(), seat_distance, self.grasped, self.tool_tilt(), rw.tilt_length, rw.grasp_term == "both_stages"),
             "collision": rewards.collision_term(step_collision),
+            "collision_linear": step_collision,  # ||F_col||, N (reward.collision_linear)
             "smoothness": rewards.smoothness_term(action, self.prev_action),
             "success": rewards.success_term(success),
             "hold_shaping": rewards.hold_shaping(grasped_before, self.grasped, terminated),

@@ -1,6 +1,7 @@
 """Eq. 1 of the paper, one small function per term:
 R = w1 * R_task - w2 * ||F_col||^2 - w3 * ||delta a||^2 + w4 * I_success,
-plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly)."""
+plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly) and an optional
+linear collision charge (collision_linear, default 0)."""
 
 from __future__ import annotations
 
@@ -55,4 +56,5 @@ def absorbing_term(task: float, steps_left: int, failed: bool) -> float:
 def total(w: RewardConfig, terms: dict[str, float]) -> float:
     eq1 = w.w1 * terms["task"] - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
     absorbing = w.w1 * terms.get("absorbing", 0.0) if w.failure == "absorbing" else 0.0
-    return eq1 + w.hold_potential * terms["hold_shaping"] + absorbing
+    linear = w.collision_linear * terms.get("collision_linear", 0.0)
+    return eq1 - linear + w.hold_potential * terms["hold_shaping"] + absorbing

@@ -4,6 +4,7 @@ w2: 1.0e-4  # squared collision force, per N^2 (45 N -> 0.2 per step)
 w3: 0.01    # squared action change, per step
 w4: 50.0    # sparse success reward
 tilt_length: 0.1     # R_task to the target pose, not only position: the tool's tilt from straight down counts this many m per rad (0: position only, the paper); 0.1 ~ the fingers' length
+collision_linear: 0.0  # not in Eq. 1 (0: off): minus this per N of F_col on each step (bites on 1-10 N contacts, which w2's squared term barely charges)
 hold_potential: 0.0  # not in Eq. 1 (0: off): potential-based shaping c*(Phi(s')-Phi(s)), Phi = 1 while the part is held; leaves the optimal policy unchanged
 seat_when_lifted: false  # the seat term moves only while the held part is off the table: dragging it along the table earns nothing (needs unheld_seat at_release or no_gain)
 grasp_term: first_stage  # R_task's tool-to-grasp-pose distance: first_stage (until held, the paper) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
