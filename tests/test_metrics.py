@@ -59,7 +59,7 @@ def test_open_loop_substeps_are_the_mj_step_loop_bit_for_bit():
     loop.reset(3)
     rng = np.random.default_rng(0)
     jac = np.zeros((6, fast.model.nv))
-    touched = 0
+    touched = on_table = 0
     for _ in range(80):  # the tool driven down into the table, with random wrist motion and alpha
         mujoco.mj_jacSite(fast.model, fast.data, jac[:3], jac[3:], fast.ids.tcp)
         j = jac[:, :6]
@@ -71,6 +71,7 @@ def test_open_loop_substeps_are_the_mj_step_loop_bit_for_bit():
         loop.servo.command_velocity(d, cmd.qd)
         loop.pushes.apply(d.xfrc_applied, d.time)
         peak = 0.0
+        loop.meter.begin_control_step()
         for _ in range(loop.substeps):
             mujoco.mj_step(m, d)
             loop.meter.sample()
@@ -78,7 +79,9 @@ def test_open_loop_substeps_are_the_mj_step_loop_bit_for_bit():
         assert np.array_equal(fast.data.qpos, d.qpos) and np.array_equal(fast.data.qvel, d.qvel)
         assert np.array_equal(fast.data.sensordata, d.sensordata) and fast.data.time == d.time
         assert info["collision_force"] == pytest.approx(peak, rel=1e-9, abs=1e-9)
+        assert fast.meter.table_force == loop.meter.table_force  # the part-on-table test of both paths
         touched += peak > 1.0
+        on_table += fast.meter.part_on_table()
         if term:
             break
-    assert touched > 0  # the comparison covered contact forces, not only free motion
+    assert touched > 0 and on_table > 0  # the comparison covered contact forces, not only free motion

@@ -110,7 +110,7 @@ def test_batched_env_steps_the_same_episodes_however_its_threads_share_the_tasks
     rollouts = []
     for threads, balanced in ((1, True), (2, False), (2, True)):
         env = BatchedAssemblyEnv(cfg, 6, threads=threads, seed=3, balanced=balanced)
-        assert (env.jobs is not None) == (threads == 2 and balanced)
+        assert len(env.chunks) == (6 if threads == 2 and balanced else threads) and env.pinned == (threads == 2 and not balanced)
         td, steps = env.reset(), []
         for a in actions:
             out, td = env.step_and_maybe_reset(td.set("action", a))

@@ -2,7 +2,7 @@
 on the shared task code. Threads step chunks of tasks in parallel: mj_step releases the GIL, so on 2 cores
 two chunks overlap their physics. When a perception renders, each chunk always runs on its own thread, so a
 task's GL context stays current in one thread (EGL refuses a context current in another thread). Otherwise
-(perception=state) the step is split into JOBS_PER_THREAD smaller jobs per thread on one shared pool: a part's
+(perception=state) the tasks are cut into JOBS_PER_THREAD smaller chunks per thread on one shared pool: a part's
 physics costs differ (a gear step about 1.8x a shaft's), and a fixed half of the tasks per thread leaves the
 faster thread waiting for the slower (7.5 % over the ideal split on 32 random-action tasks)."""
 
@@ -56,23 +56,28 @@ class BatchedAssemblyEnv(EnvBase):
         self.term = np.zeros((n, 1), dtype=bool)
         self.trunc = np.zeros((n, 1), dtype=bool)
         self.threads = max(1, min(threads, n))
-        self.chunks = np.array_split(np.arange(n), self.threads)
-        self.pools = [ThreadPoolExecutor(1) for _ in self.chunks] if self.threads > 1 else []  # one thread per chunk
-        renders = any(t.perception is not None for t in self.tasks)
-        self.jobs = None if renders or not balanced or not self.pools else np.array_split(np.arange(n), min(n, self.threads * JOBS_PER_THREAD))
-        self.shared_pool = ThreadPoolExecutor(self.threads) if self.jobs is not None else None  # any job on any thread
+        # pinned: chunk i always on thread i (a rendering task's GL context); else any chunk on any thread
+        self.pinned = self.threads > 1 and (not balanced or any(t.perception is not None for t in self.tasks))
+        shared = self.threads > 1 and not self.pinned
+        self.chunks = np.array_split(np.arange(n), min(n, self.threads * JOBS_PER_THREAD) if shared else self.threads)
+        if self.pinned:
+            self.pools = [ThreadPoolExecutor(1) for _ in self.chunks]
+        else:
+            self.pools = [ThreadPoolExecutor(self.threads)] if shared else []
         self._set_seed(seed)
 
     def _set_seed(self, seed: int | None) -> None:
         self.seed_rng = np.random.default_rng(seed)
 
     def _map(self, fn, idx_sets) -> None:
-        """fn on each chunk's indices (idx_sets in chunk order), chunk i on thread i."""
+        """fn on each chunk's indices (idx_sets in chunk order): pinned, chunk i on thread i; else the threads take
+        the next chunk as they finish one (balanced)."""
         if not self.pools:
             for idx in idx_sets:
                 fn(idx)
         else:
-            for f in [pool.submit(fn, idx) for pool, idx in zip(self.pools, idx_sets, strict=True)]:
+            pools = self.pools if self.pinned else self.pools * len(idx_sets)
+            for f in [pool.submit(fn, idx) for pool, idx in zip(pools, idx_sets, strict=True)]:
                 f.result()
 
     def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, in_hand: np.ndarray) -> None:
@@ -107,11 +112,7 @@ class BatchedAssemblyEnv(EnvBase):
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict["action"].detach().numpy().astype(np.float64) * self.scale
-        if self.shared_pool is not None:  # the threads take the next job as they finish one: balanced
-            for f in [self.shared_pool.submit(self._step_some, idx, actions) for idx in self.jobs]:
-                f.result()
-        else:
-            self._map(lambda idx: self._step_some(idx, actions), self.chunks)
+        self._map(lambda idx: self._step_some(idx, actions), self.chunks)
         return self._out(reward=True)
 
     def _out(self, reward: bool) -> TensorDictBase:
@@ -129,9 +130,9 @@ class BatchedAssemblyEnv(EnvBase):
         return TensorDict(out, batch_size=self.batch_size)
 
     def close(self, **kwargs) -> None:
-        for pool in [*self.pools, *([self.shared_pool] if self.shared_pool else [])]:
+        for pool in self.pools:
             pool.shutdown()
-        self.pools, self.shared_pool = [], None
+        self.pools = []
         for task in self.tasks:
             task.close()
         super().close(**kwargs)

@@ -78,14 +78,16 @@ class ContactMeter:
         self.view = np.zeros(0)  # bound to an MjData by attach()
         self.buf = np.zeros(hi - lo)
         self.raw = np.zeros(2)
-        self.table_normals = normals("f_part_table")
-        self.sensordata = np.zeros(0)
+        table = model.sensor("f_part_table")
+        self.table_normals = slice(table.adr[0], table.adr[0] + table.dim[0], 3)  # a view, not a copy, per step
+        self.table_view = np.zeros(0)
+        self.table_buf = np.zeros(SLOTS["part_table"])
         self.table_force = 0.0  # the largest part-on-table normal force of the current control step
 
     def attach(self, data: mujoco.MjData) -> None:
         """Bind to one MjData (a view on its sensordata: no allocation per step) and zero the filter."""
         self.view = data.sensordata[self.window]
-        self.sensordata = data.sensordata
+        self.table_view = data.sensordata[self.table_normals]
         self.table_force = 0.0
         self.collision = self.assembly = 0.0
 
@@ -96,7 +98,7 @@ class ContactMeter:
         c, a = (0.0 if f < FORCE_RESOLUTION_N else f for f in self.raw.tolist())  # no mask array per physics step
         self.collision += self.a * (c - self.collision)
         self.assembly += self.a * (a - self.assembly)
-        self.table_force = max(self.table_force, float(np.abs(self.sensordata[self.table_normals]).sum()))
+        self.table_force = max(self.table_force, float(np.abs(self.table_view, out=self.table_buf).sum()))
 
     def sample_substeps(self, sensordata: np.ndarray) -> tuple[float, float]:
         """sample() for each row of a (substeps x nsensordata) record in turn; the peak filtered
