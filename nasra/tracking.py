@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fcntl
 import subprocess
 from pathlib import Path
 
@@ -20,21 +21,34 @@ def tracking_uri(logger: LoggerConfig) -> str:
 def experiment_id(logger: LoggerConfig) -> str:
     """Set the tracking URI and return the experiment id (created with a local artifact root if new)."""
     import mlflow
-    from mlflow.exceptions import MlflowException
 
     uri = tracking_uri(logger)
     mlflow.set_tracking_uri(uri)
-    exp = mlflow.get_experiment_by_name(logger.experiment)
+    if not uri.startswith("sqlite:///"):
+        return _get_or_create(logger.experiment, None)
+    db = Path(uri[len("sqlite:///") :])
+    # Two processes that open a new sqlite store at once both create its tables, and one fails (`table
+    # experiments already exists`): jobs started side by side by hand, not only through `-m`. A lock file
+    # beside the store makes the first contact one at a time.
+    with open(db.with_name(db.name + ".lock"), "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            return _get_or_create(logger.experiment, (db.parent / "mlartifacts").resolve().as_uri())
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def _get_or_create(name: str, artifacts: str | None) -> str:
+    import mlflow
+    from mlflow.exceptions import MlflowException
+
+    exp = mlflow.get_experiment_by_name(name)
     if exp is not None:
         return exp.experiment_id
-    artifacts = None
-    if uri.startswith("sqlite:///"):
-        root = Path(uri[len("sqlite:///") :]).parent / "mlartifacts"
-        artifacts = root.resolve().as_uri()
     try:
-        return mlflow.create_experiment(logger.experiment, artifact_location=artifacts)
-    except MlflowException:  # another job of a sweep made it first
-        exp = mlflow.get_experiment_by_name(logger.experiment)
+        return mlflow.create_experiment(name, artifact_location=artifacts)
+    except MlflowException:  # another client of a remote server made it first
+        exp = mlflow.get_experiment_by_name(name)
         if exp is None:
             raise
         return exp.experiment_id

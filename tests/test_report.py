@@ -275,3 +275,25 @@ def test_missing_inputs_are_named_and_nothing_is_written(tmp_path, capsys):
     assert "INCOMPLETE" in (out / "table1.md").read_text() and "INCOMPLETE" in (out / "README.md").read_text()
     assert not (out / "alpha_episode.png").exists()  # no NASRA run: skipped, with a note
     assert "alpha figure: skipped" in (out / "README.md").read_text()
+
+
+def _open_store_at(args: tuple) -> str:
+    barrier, uri = args
+    from nasra.tracking import experiment_id
+
+    barrier.wait()  # all processes touch the new store at the same moment
+    return experiment_id(LoggerConfig(tracking_uri=uri))
+
+
+def test_jobs_that_open_a_new_store_at_once_all_get_one_experiment(tmp_path):
+    """Trainings started side by side on a fresh runs/ race to create the sqlite tables; each must get the store."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    n = 4
+    (tmp_path / "store").mkdir()
+    with ctx.Manager() as manager, ctx.Pool(n) as pool:
+        barrier = manager.Barrier(n)
+        ids = pool.map(_open_store_at, [(barrier, uri_of(tmp_path / "store"))] * n)
+    assert len(set(ids)) == 1
+    assert len(MlflowClient(uri_of(tmp_path / "store")).search_experiments()) == 2  # Default and nasra, once each
