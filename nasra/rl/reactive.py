@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nasra import names
-from nasra.control.ik import ArmKinematics, orientation_error, tool_down, tool_yaw
+from nasra.control.ik import ArmKinematics, contact_closure, orientation_error, tool_down, tool_yaw
 from nasra.rl.demos import ActionSpaceExpert
 from nasra.sim.gripper import grasp_tcp_z
 from nasra.task.assembly import AssemblyTask
@@ -50,6 +50,9 @@ class ReactiveParams:
     touch_n: float = 0.3  # a finger touches when its segments' sensors sum above this, N
     open_alpha: float = 0.05  # alpha (= closure) below this reads as open, at or above closed_alpha as closed: margins,
     closed_alpha: float = 0.95  # so a learner's near-0 or near-1 alpha (DAgger) is read as the expert means it
+    hold_squeeze: float | None = None  # None: hold at closure 1 (fully closed, jammed). A number s: hold at the closure where the
+    # fingers' rest shape first reaches the part plus s, as PID-Rigid's planner (its squeeze 0.3); closed then reads from
+    # hold - (1 - closed_alpha). Fully closed, the finger tips meet on the tool axis, where the gear's pin comes up
     close_s: float = 0.3  # closure ramp time 0 -> 1, s
     open_s: float = 0.25  # closure ramp time 1 -> 0, s
     damping: float = 0.05  # DLS lambda of the Jacobian inverse
@@ -68,6 +71,20 @@ class ReactiveExpert(ActionSpaceExpert):
         self.kin = ArmKinematics(task.model)
         self.dt = task.control_dt
         self.n_seg = len(task.cfg.gripper.link_lengths)
+        self.model, self.grip = task.model, task.cfg.gripper
+        self._holds: dict[tuple[float, float], float] = {}
+
+    def hold_closure(self, extent: np.ndarray) -> float:
+        """The closure (= alpha) the hand holds a part of this observed (radius, height) at; cached per extent,
+        so the labels stay a function of the observation."""
+        if self.p.hold_squeeze is None:
+            return 1.0
+        key = (float(extent[0]), float(extent[1]))
+        if key not in self._holds:
+            dz = grasp_tcp_z(0.0, key[1])  # TCP over the part base at the grasp
+            touch = contact_closure(self.model, self.grip, key[0], key[1] - dz, -dz)
+            self._holds[key] = min(1.0, touch + self.p.hold_squeeze)
+        return self._holds[key]
 
     def fingers_on(self, obs: np.ndarray) -> int:
         touch = obs[self.s["tactile"]].reshape(names.N_FINGERS, self.n_seg).sum(1)
@@ -84,7 +101,8 @@ class ReactiveExpert(ActionSpaceExpert):
         p, s = self.p, self.s
         tcp, part, seat = obs[s["tcp_pos"]], obs[s["part_pos"]], obs[s["target_pos"]]
         c = float(obs[s["prev_action"]][6])
-        up, down = min(1.0, c + self.dt / p.close_s), max(0.0, c - self.dt / p.open_s)
+        hold = self.hold_closure(obs[s["part_extent"]])
+        up, down = min(hold, c + self.dt / p.close_s), max(0.0, c - self.dt / p.open_s)
         height = float(obs[s["part_extent"]][1])
         grasp = np.array([part[0], part[1], grasp_tcp_z(part[2], height)])
         hold_dz = grasp_tcp_z(0.0, height)  # TCP above the part base when the part sits in the hand
@@ -93,7 +111,7 @@ class ReactiveExpert(ActionSpaceExpert):
         seat_dist = float(np.linalg.norm(to_seat))
         at_seat = seat_dist < p.release_lateral and part[2] - seat[2] < p.release_depth
         near_seat = seat_dist < 2 * p.release_lateral + 0.004 and part[2] - seat[2] < p.release_depth + 0.01
-        closed, opened = c >= p.closed_alpha, c < p.open_alpha
+        closed, opened = c >= hold - (1.0 - p.closed_alpha), c < p.open_alpha
         holding = closed and (self.fingers_on(obs) >= 1 or in_hand)
         if (at_seat and closed) or (near_seat and not closed and seat_dist < 0.02):  # release in place, then retreat
             return (tcp if not opened else tcp + [0.0, 0.0, 0.05]), p.fine_speed, 0.0 if opened else down
@@ -104,7 +122,7 @@ class ReactiveExpert(ActionSpaceExpert):
             offset = tcp[:2] - part[:2]  # where the part sits in the hand, bounded: a part caught on the seat
             offset *= min(1.0, p.in_hand_tol / max(float(np.linalg.norm(offset)), 1e-9))  # must not drag the hand away
             xy = tcp[:2] if tcp[2] < travel_z - 0.01 and seat_dist > p.far else seat[:2] + offset
-            return np.array([*xy, insert_z + f * (travel_z - insert_z)]), p.free_speed if seat_dist > p.far else p.fine_speed, 1.0
+            return np.array([*xy, insert_z + f * (travel_z - insert_z)]), p.free_speed if seat_dist > p.far else p.fine_speed, hold
         if closed or (not opened and np.linalg.norm(tcp - grasp) > p.abort_tol):  # missed or lost: open while rising
             return tcp + [0.0, 0.0, 0.05], p.fine_speed, down
         if not opened:  # closing on the part at the grasp pose
