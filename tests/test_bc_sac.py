@@ -65,9 +65,9 @@ def test_trial_record_gives_the_stiffness_profile_by_phase(cfg_factory):
 
 def test_reactive_expert_released_higher_keeps_its_fingers_off_the_fixture(cfg_factory):
     """demos.reactive reaches the expert's ReactiveParams. Released at the default 12 mm above the seat, the
-    finger tips strike the fixture plate as the hand opens around the thin gear (the distal segments on the
-    fixture, in eval trials 4, 5, 13 and 19 logged with scripts/force_sources.py's ContactLog); released at
-    30 mm the gear drops down its pin and the tips stay clear. Unknown fields are refused."""
+    fully closed finger tips, which meet on the tool axis above the thin gear, press on the top of its pin as
+    the hand opens (the distal pads on the fixture's pin capsule, traced in session 18); released at 30 mm the
+    gear drops down its pin and the tips stay clear. Unknown fields are refused."""
     for seed in (2_000_006, 2_000_010):  # gears the default expert seats with a fixture strike
         peaks = []
         for overrides in ([], ["+demos.reactive.release_depth=0.03"]):
@@ -81,16 +81,32 @@ def test_reactive_expert_released_higher_keeps_its_fingers_off_the_fixture(cfg_f
         _expert(cfg_factory, "+demos.reactive.bogus=1")
 
 
+def test_reactive_expert_holding_at_its_touch_closure_plus_a_squeeze_keeps_its_tips_off_the_pin(cfg_factory):
+    """hold_squeeze=0.5: the hand holds at the closure where its rest shape first reaches the part plus 0.5 (about
+    0.8 for a gear; a shaft, thin, at 1), so the tips stay apart around the gear's pin. The same gears are seated
+    with a tenth of the default's peak force, and the hold is below full jamming but above the approach."""
+    for seed in (2_000_006, 2_000_010):
+        peaks, holds = [], []
+        for overrides in ([], ["+demos.reactive.hold_squeeze=0.5"]):
+            task, ex = _expert(cfg_factory, *overrides)
+            rec = run_episode(task, ex, seed)
+            assert rec["part"] == "gear" and rec["success"], (seed, overrides)
+            peaks.append(rec["peak_impact_force_n"])
+            holds.append(rec["alpha_transport"])
+        assert peaks[1] < 0.1 * peaks[0], (seed, peaks)
+        assert holds[0] > 0.95 and 0.6 < holds[1] < 0.9, (seed, holds)
+
+
 def test_reactive_labels_are_a_function_of_the_observation(cfg_factory):
     """What makes it clonable: a fresh reactive expert (other episode, no history) labels a recorded
     observation exactly as the one that produced it; the planner's hidden state makes its labels differ."""
-    for expert, same in (("reactive", True), ("planner", False)):
-        task, ex = _expert(cfg_factory, f"demos.expert={expert}")
+    for overrides, same in ((["demos.expert=reactive"], True), (["+demos.reactive.hold_squeeze=0.5"], True), (["demos.expert=planner"], False)):
+        task, ex = _expert(cfg_factory, *overrides)
         obs, act, _ = rollout(task, ex, 2_000_001)
-        _, fresh = _expert(cfg_factory, f"demos.expert={expert}")
+        _, fresh = _expert(cfg_factory, *overrides)
         fresh.reset(task, task.reset(2_000_002)[0])  # a different episode's start; the same model sizes
         relabel = np.asarray([fresh.action(o, {}) for o in obs[::5]])
-        assert np.allclose(relabel, act[::5], atol=1e-6) == same, expert
+        assert np.allclose(relabel, act[::5], atol=1e-6) == same, overrides
 
 
 def test_cloning_fits_demos_and_beats_random(cfg_factory):
