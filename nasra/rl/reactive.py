@@ -8,8 +8,10 @@ the noisy part and seat poses) and commands a Cartesian velocity toward the phas
 joint velocities through the damped-least-squares Jacobian at the measured q:
 
   open, not at the part     -> over the part, then down to the grasp pose (alpha 0: compliant)
-  at the grasp pose         -> ramp alpha (= closure) up to 1 (alpha < 0.05 reads as open, >= 0.95 as closed)
-  closed, >= 2 fingers on   -> lift to transport height, over the seat, down onto it (alpha 1: jammed)
+  at the grasp pose         -> ramp alpha (= closure) up to the hold closure: 1, or with hold_squeeze the closure
+                               where the fingers reach the part plus the squeeze (alpha < 0.05 reads as open,
+                               within 0.05 of the hold as closed)
+  closed, >= 2 fingers on   -> lift to transport height, over the seat, down onto it (alpha = the hold: jammed)
   closed, fewer fingers     -> missed: open while rising, then approach again
   part at the seat          -> open in place, then retreat upward
 
