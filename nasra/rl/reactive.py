@@ -103,9 +103,9 @@ class ReactiveExpert(ActionSpaceExpert):
         p, s = self.p, self.s
         tcp, part, seat = obs[s["tcp_pos"]], obs[s["part_pos"]], obs[s["target_pos"]]
         c = float(obs[s["prev_action"]][6])
-        hold = self.hold_closure(obs[s["part_extent"]])
+        extent = obs[s["part_extent"]]  # (radius, height)
+        hold, height = self.hold_closure(extent), float(extent[1])
         up, down = min(hold, c + self.dt / p.close_s), max(0.0, c - self.dt / p.open_s)
-        height = float(obs[s["part_extent"]][1])
         grasp = np.array([part[0], part[1], grasp_tcp_z(part[2], height)])
         hold_dz = grasp_tcp_z(0.0, height)  # TCP above the part base when the part sits in the hand
         in_hand = np.linalg.norm(part[:2] - tcp[:2]) < p.in_hand_tol and -p.in_hand_tol < tcp[2] - part[2] - hold_dz < 2 * p.in_hand_tol
