@@ -36,6 +36,7 @@ class CellConfig:
     reach_height: float = 0.1  # reach: the target is this far above the grasp point (open fingers clear the part), m
     timestep: float = 0.002  # physics step, s
     action_filter: float = 0.2  # a policy's joint-velocity action is applied as w*a + (1-w)*(previous applied); 1: as given, the paper (scripted commands bypass it)
+    tcp_floor: bool = False  # a safety plane for policies: the part of a joint-velocity action that would take the TCP below gripper.MIN_TCP_Z (where the open tips touch the table) within a control step is projected out (scripted commands bypass it)
     control_hz: float = 25.0  # policy rate (the paper's 25 Hz); substeps = 1 / (control_hz * timestep)
     horizon_s: float = 10.0  # episode time limit (truncation), s
     integrator: str = "implicit"  # MuJoCo integrator; implicitfast (no Coriolis derivatives) lets held parts spin up and diverge

@@ -13,6 +13,7 @@ import nasra  # noqa: F401  (registers nasra/Assembly-v0)
 from nasra import names
 from nasra.cli import compose_config
 from nasra.config import RewardConfig
+from nasra.sim.gripper import MIN_TCP_Z
 from nasra.task import rewards
 from nasra.task.assembly import AssemblyTask
 
@@ -320,6 +321,28 @@ def test_action_filter_blends_joint_actions_with_the_previous_applied_ones_and_l
         assert cmd.action[:6] == pytest.approx(np.full(6, 1.0 - 0.75**n)) and cmd.alpha == pytest.approx(0.7)
         obs, *_ = task.step(cmd)
         assert obs[task.layout.slices()["prev_action"]][:6] == pytest.approx(cmd.action[:6])
+
+
+@pytest.mark.parametrize("tcp_floor", [False, True])
+def test_the_tcp_floor_stops_a_straight_descent_where_the_open_tips_clear_the_table(tcp_floor):
+    task = AssemblyTask(compose_config("sim", ["cell.action_filter=1.0", "noise=off", "perturbation=off", f"cell.tcp_floor={tcp_floor}"]))
+    task.reset(seed=1)
+    m, d, tcp = task.model, task.data, task.ids.tcp
+    jac = np.zeros((6, m.nv))
+    lowest, peak = np.inf, 0.0
+    for _ in range(60):  # the tool straight down at 0.2 m/s, its orientation held: 12 cm past the table top
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], tcp)
+        qd = np.linalg.solve(jac[:, :6], np.array([0.0, 0.0, -0.2, 0.0, 0.0, 0.0]))
+        _, _, _, _, info = task.step(task.command_from_action(np.r_[qd / task.servo.speed_limit, 0.0]))
+        lowest, peak = min(lowest, d.site_xpos[tcp][2]), max(peak, info["collision_force"])
+    if tcp_floor:
+        assert lowest > MIN_TCP_Z - 0.003 and peak == 0.0
+    else:
+        assert lowest < MIN_TCP_Z - 0.03 and peak > 50.0  # the finger tips pressed into the table
+    up = np.r_[0.3, -0.2, 0.1, 0.0, 0.2, 0.0, 0.5]
+    qd_up = up[:6] * task.servo.speed_limit
+    mujoco.mj_jacSite(m, d, jac[:3], jac[3:], tcp)
+    assert jac[2, :6] @ qd_up > 0.0 and task.command_from_action(up).qd == pytest.approx(qd_up)  # a rising TCP: untouched
 
 
 @pytest.mark.parametrize("failure", ["end", "absorbing"])

@@ -18,7 +18,7 @@ from nasra.control.hybrid import ArmServo, Command
 from nasra.control.ik import ArmKinematics, tool_down, tool_yaw
 from nasra.perception import latent_shape, make_perception
 from nasra.sim.cell import BuiltCell, build_cell
-from nasra.sim.gripper import GripperDrive, grasp_tcp_z
+from nasra.sim.gripper import MIN_TCP_Z, GripperDrive, grasp_tcp_z
 from nasra.sim.substeps import OpenLoopSubsteps
 from nasra.task import rewards
 from nasra.task.metrics import ContactMeter, tilt_deg
@@ -183,7 +183,26 @@ class AssemblyTask:
         alpha = lo + float(np.clip(a[6], 0.0, 1.0)) * (hi - lo)
         closure = alpha if self.n_action == 7 else float(np.clip(a[7], 0.0, 1.0))
         qd = np.clip(a[:N_ARM], -1.0, 1.0) * self.servo.speed_limit
+        if self.cfg.cell.tcp_floor:
+            qd = self._above_floor(qd)
         return Command(alpha, closure, qd=qd, action=a)
+
+    def _above_floor(self, qd: np.ndarray) -> np.ndarray:
+        """cell.tcp_floor: qd changed so that the TCP's vertical speed is at least what keeps it at or above
+        MIN_TCP_Z over one control step, the other five components of its twist (J qd) unchanged; qd itself
+        when it already keeps the TCP there. The change is J^-1 (damped) of the vertical correction."""
+        m, d = self.model, self.data
+        jac = self.jac
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], self.ids.tcp)
+        j = jac[:, :N_ARM]
+        v_min = (MIN_TCP_Z - d.site_xpos[self.ids.tcp][2]) / self.control_dt
+        vz = float(j[2] @ qd)
+        if vz >= v_min:
+            return qd
+        twist = np.zeros(6)
+        twist[2] = v_min - vz
+        limit = self.servo.speed_limit
+        return np.clip(qd + j.T @ np.linalg.solve(j @ j.T + 1e-6 * np.eye(6), twist), -limit, limit)
 
     def step(self, cmd: Command) -> tuple[np.ndarray, float, bool, bool, dict]:
         m, d = self.model, self.data

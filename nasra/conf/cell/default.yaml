@@ -4,6 +4,7 @@ reach_tol: 0.03      # reach: success distance, m
 reach_height: 0.1    # reach: target above the grasp point, m
 timestep: 0.002        # physics step, s
 action_filter: 0.2     # policies' joint-velocity actions applied as w*a + (1-w)*previous (a first-order filter, 0.18 s at 0.2); 1 = as given (the paper)
+tcp_floor: false       # true: a safety plane for policies' joint-velocity actions: their component that would take the TCP below the height where the open tips touch the table (gripper.MIN_TCP_Z) is projected out; false: the paper
 control_hz: 25.0       # policy rate, the paper's 25 Hz -> 20 physics steps per action
 horizon_s: 10.0        # episode time limit, s (truncation, not termination)
 impratio: 5.0          # elliptic-cone friction impedance ratio: keeps grasps from creeping
