@@ -255,6 +255,7 @@ class TrainConfig:
     num_envs: int = 32
     frames_per_batch: int = 4096
     env_threads: int = 2
+    update_threads: int = 1  # torch threads of the learner's update (the env threads wait meanwhile); collection uses 1
     env_workers: int = 1  # >1: TorchRL ParallelEnv of that many processes, each a batched env of num_envs / env_workers
     lr: float = 3e-4
     gamma: float = 0.99
@@ -410,7 +411,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     _check(hp.init != "policy" or hp.init_policy is not None, "controller.hparams.init_policy", "init=policy needs a policy file, got null")
     _check(hp.init_policy is None or os.path.isfile(hp.init_policy), "controller.hparams.init_policy", f"no policy file {hp.init_policy}")
     _check(hp.init_alpha is None or 0.0 < hp.init_alpha < 1.0, "controller.hparams.init_alpha", f"a value in (0, 1), got {hp.init_alpha}")
-    positive = ("num_envs", "frames_per_batch") + (("epochs", "minibatch_size") if isinstance(hp, PPOConfig) else ("batch_size", "buffer_size", "updates_per_frame"))
+    positive = ("num_envs", "frames_per_batch", "update_threads") + (("epochs", "minibatch_size") if isinstance(hp, PPOConfig) else ("batch_size", "buffer_size", "updates_per_frame"))
     for k in positive:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
     _check(hp.frames_per_batch % hp.num_envs == 0, "controller.hparams.frames_per_batch", "must be a multiple of num_envs")

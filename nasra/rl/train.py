@@ -215,7 +215,9 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             frames += n
             metrics = batch_metrics(data)
             t0 = time.perf_counter()
+            torch.set_num_threads(hp.update_threads)  # the env threads wait for the update: its cores are free
             metrics |= learner.update(data, critic_only=iteration < hp.critic_warmup_iters)
+            torch.set_num_threads(1)
             iteration += 1
             t_update = time.perf_counter() - t0
             t_last = time.perf_counter()
