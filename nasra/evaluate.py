@@ -102,13 +102,19 @@ def summarize(df: pd.DataFrame, f_limit: float) -> dict[str, float]:
     }
 
 
+def _newtons(f: float) -> str:
+    """A force for the summary: tenths of a newton, thousandths below 1 N (PID-Rigid's mean is ~0.05 N)."""
+    return f"{f:.1f}" if f >= 1.0 else f"{f:.3f}"
+
+
 def format_summary(name: str, objects: str, s: dict[str, float]) -> str:
     pct = 100.0
     return (
         f"{name} on {objects} parts, {s['trials']} trials\n"
         f"  success     {pct * s['success_rate']:5.1f} %  (Wilson 95 %: {pct * s['success_ci_low']:.1f}-{pct * s['success_ci_high']:.1f})\n"
         + cycle_line(s)
-        + f"  peak impact {s['peak_force_mean_n']:5.1f} N  mean (95 %: {s['peak_force_ci_low']:.1f}-{s['peak_force_ci_high']:.1f}), p95 {s['peak_force_p95_n']:.1f} N\n"
+        + f"  peak impact {_newtons(s['peak_force_mean_n']):>5} N  mean (95 %: {_newtons(s['peak_force_ci_low'])}-{_newtons(s['peak_force_ci_high'])}),"
+        f" p95 {_newtons(s['peak_force_p95_n'])} N\n"
         f"  safety idx  {s['safety_index']:5.3f}    max(0, 1 - F_peak / F_limit), trial mean"
         + alpha_line(s)
     )

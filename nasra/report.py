@@ -155,7 +155,7 @@ def _md_table(header: list[str], rows: list[list[str]]) -> str:
 METRIC_CELLS = [  # key in the row, ci keys, scale, digits, paper key, paper format
     ("success_rate", "success_ci_low", "success_ci_high", 100.0, 1, "success", "{:.1f}"),
     ("cycle_time_s", "cycle_time_ci_low", "cycle_time_ci_high", 1.0, 2, "cycle_time", "{:.1f}"),
-    ("peak_force_mean_n", "peak_force_ci_low", "peak_force_ci_high", 1.0, 1, "peak_force", "{:.1f}"),
+    ("peak_force_mean_n", "peak_force_ci_low", "peak_force_ci_high", 1.0, 2, "peak_force", "{:.1f}"),  # 2: PID-Rigid's ~0.05 N
     ("safety_index", "safety_ci_low", "safety_ci_high", 1.0, 3, "safety", "{:.2f}"),
 ]
 
