@@ -241,3 +241,17 @@ def test_each_learned_controller_defaults_to_its_own_shipped_policy(cfg_factory,
     assert f"nasra: {name} checkpoint {policy.shipped_policy(name)}" in capsys.readouterr().out
     state = checkpoint.load(policy.shipped_policy(name))
     assert bool(state.get("state_scale", False)) == (name == "sac")
+
+
+def test_the_tcp_floor_keeps_the_squeeze_policy_s_finger_tips_off_the_table_at_a_gear_grasp(cfg_factory):
+    """reports/policy/ppo_bc_w2s_floor.pt, trained without the floor, on test trial 61 (a gear; session 18's contact
+    trace: its distal finger segments on the table as the hand closes). Without the floor its grasp presses the
+    tips into the table; with it the same policy seats the gear and touches nothing but the part."""
+    policy = "reports/policy/ppo_bc_w2s_floor.pt"
+    peaks = {}
+    for floor in (False, True):
+        task = AssemblyTask(cfg_factory("eval", ["experiment=paper_mdp", f"cell.tcp_floor={floor}"]))
+        rec = run_episode(task, PPOController(checkpoint=policy), 61)
+        assert rec["success"], floor
+        peaks[floor] = rec["peak_impact_force_n"]
+    assert peaks[False] > 10.0 and peaks[True] == 0.0, peaks
