@@ -13,4 +13,4 @@ hparams:
   lr: 2.0e-5                # fine-tuning: small steps (lr 1e-4 with 5 epochs: approx. KL ~1-2 per batch, the clone's 48 % fell to 30 %)
   epochs: 3                 # passes over each batch (fewer than from scratch, for the same reason)
   eval_every_frames: 100000 # deterministic evaluation (and policy snapshot) period
-  update_threads: 1         # the shipped ppo_bc*.pt were trained with 1 (a 2-thread update sums gradients in another order)
+  update_threads: 1         # the shipped ppo_bc*.pt were trained with 1 (a 2-thread update may sum gradients in another order)
