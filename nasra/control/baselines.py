@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from nasra.control.hybrid import Command
-from nasra.control.ik import N_ARM, ArmKinematics, contact_closure, orientation_error
+from nasra.control.ik import N_ARM, ArmKinematics, contact_closure, dls, orientation_error
 from nasra.control.planner import PickPlacePlanner, PlannerParams
 from nasra.task.assembly import AssemblyTask
 
@@ -112,7 +112,7 @@ class PidRigid(_PlannedBaseline):
         pos, vel, rot, closure = self.planner.update(obs)
         self.q_ref = self.kin.solve(self.q_ref, pos, rot, damping=self.ik_damping)
         j = self.kin.jacobian()  # at q_ref, from the last IK iteration
-        qd_ff = j.T @ np.linalg.solve(j @ j.T + self.ik_damping**2 * np.eye(6), np.concatenate([vel, np.zeros(3)]))
+        qd_ff = dls(j, np.concatenate([vel, np.zeros(3)]), self.ik_damping)
         e = self.q_ref - obs[self.s["q"]]
         self.integral = np.clip(self.integral + e * self.dt, -self.i_limit, self.i_limit)
         if self.e_prev is not None:

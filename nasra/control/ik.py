@@ -35,6 +35,12 @@ def orientation_error(rot: np.ndarray, rot_d: np.ndarray) -> np.ndarray:
     return err
 
 
+def dls(j: np.ndarray, twist: np.ndarray, damping: float) -> np.ndarray:
+    """Damped-least-squares inverse of the 6xN Jacobian j applied to a twist (or pose error):
+    J^T (J J^T + damping^2 I)^-1 twist."""
+    return j.T @ np.linalg.solve(j @ j.T + damping**2 * np.eye(6), twist)
+
+
 class ArmKinematics:
     """FK and the 6x6 geometric Jacobian (linear; angular) of the TCP site as functions of q."""
 
@@ -63,14 +69,12 @@ class ArmKinematics:
         """Damped-least-squares IK from q0 to the TCP pose (pos, rot):
         dq = J^T (J J^T + lambda^2 I)^-1 e, with e = (position error, rotation vector)."""
         q = np.array(q0, dtype=float)
-        lam2 = damping**2 * np.eye(6)
         for _ in range(iters):
             p, r = self.update(q)
             err = np.concatenate([pos - p, orientation_error(r, rot)])
             if np.linalg.norm(err) < tol:
                 break
-            j = self.jacobian()
-            q += j.T @ np.linalg.solve(j @ j.T + lam2, err)
+            q += dls(self.jacobian(), err, damping)
         return q
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nasra import names
-from nasra.control.ik import ArmKinematics, contact_closure, orientation_error, tool_down, tool_yaw
+from nasra.control.ik import ArmKinematics, contact_closure, dls, orientation_error, tool_down, tool_yaw
 from nasra.rl.demos import ActionSpaceExpert
 from nasra.sim.gripper import grasp_tcp_z
 from nasra.task.assembly import AssemblyTask
@@ -146,6 +146,5 @@ class ReactiveExpert(ActionSpaceExpert):
             v *= speed / norm
         _, rot = self.kin.update(obs[s["q"]].astype(float))
         w = p.rot_gain * orientation_error(rot, tool_down(tool_yaw(rot)))
-        j = self.kin.jacobian()
-        qd = j.T @ np.linalg.solve(j @ j.T + p.damping**2 * np.eye(6), np.concatenate([v, w]))
+        qd = dls(self.kin.jacobian(), np.concatenate([v, w]), p.damping)
         return self.label(qd, alpha)

@@ -15,7 +15,7 @@ import numpy as np
 from nasra import names
 from nasra.config import NasraConfig
 from nasra.control.hybrid import ArmServo, Command
-from nasra.control.ik import ArmKinematics, tool_down, tool_yaw
+from nasra.control.ik import ArmKinematics, dls, tool_down, tool_yaw
 from nasra.perception import latent_shape, make_perception
 from nasra.sim.cell import BuiltCell, build_cell
 from nasra.sim.gripper import MIN_TCP_Z, GripperDrive, grasp_tcp_z
@@ -202,7 +202,7 @@ class AssemblyTask:
         twist = np.zeros(6)
         twist[2] = v_min - vz
         limit = self.servo.speed_limit
-        return np.clip(qd + j.T @ np.linalg.solve(j @ j.T + 1e-6 * np.eye(6), twist), -limit, limit)
+        return np.clip(qd + dls(j, twist, 1e-3), -limit, limit)
 
     def step(self, cmd: Command) -> tuple[np.ndarray, float, bool, bool, dict]:
         m, d = self.model, self.data
