@@ -1,0 +1,76 @@
+"""Success of several training runs' policy snapshots against environment steps and wall time, in one figure,
+with a CSV of every point drawn (the figure's data, to commit beside it).
+
+    python scripts/sample_efficiency_runs.py <out.png> <series> [<series> ...]
+    series: "<label>;<run dir>;<validation file>[;demo=<env steps>:<wall s>][;star=<frames>:<success 0..1>]"
+
+A validation file holds lines "policy_<frames> <success 0..1> <mean peak force N> [<trials>]" (runs/s19/validate.sh;
+200 trials where the count is missing);
+the wall time of a snapshot is its checkpoint's elapsed_s (plus the demonstrations' time), as the run measured it,
+so a run that shared the cores with other jobs is drawn slower than it would run alone: say so in its label.
+A star is a 500-trial seen test of the snapshot at <frames>."""
+
+import csv
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from nasra.rl import checkpoint  # noqa: E402
+
+
+def series_points(spec: str) -> tuple[str, list[dict], dict | None]:
+    label, run, val, *opts = spec.split(";")
+    opt = dict(o.split("=", 1) for o in opts)
+    demo_steps, demo_s = (float(v) for v in opt.get("demo", "0:0").split(":"))
+    points = []
+    for line in Path(val).read_text().splitlines():
+        name, success, force, trials = (line.split() + ["200"])[:4]
+        snap = checkpoint.load(Path(run) / "policies" / f"{name}.pt")
+        points.append({"series": label, "kind": "validation", "trials": int(trials), "policy_frames": snap["frames"],
+                       "env_steps": int(demo_steps + snap["frames"]), "minutes": round((demo_s + snap["elapsed_s"]) / 60, 2),
+                       "success": float(success), "mean_peak_force_n": float(force)})  # fmt: skip
+    star = None
+    if "star" in opt:
+        frames, success = opt["star"].split(":")
+        at = next(p for p in points if p["policy_frames"] == int(frames))
+        star = {**at, "kind": "test", "trials": 500, "success": float(success), "mean_peak_force_n": float("nan")}
+    return label, points, star
+
+
+def main() -> None:
+    out = Path(sys.argv[1])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True, constrained_layout=True)
+    rows = []
+    for spec in sys.argv[2:]:
+        label, points, star = series_points(spec)
+        rows += points + ([star] if star else [])
+        for ax, key, scale in ((axes[0], "env_steps", 1e-6), (axes[1], "minutes", 1.0)):
+            line = ax.plot([scale * p[key] for p in points], [100 * p["success"] for p in points], marker="o", ms=3, label=label)[0]
+            if star:
+                ax.plot([scale * star[key]], [100 * star["success"]], marker="*", ms=13, mec="k", color=line.get_color(), ls="none")
+    for ax in axes:
+        ax.axhline(94.2, color="k", ls="--", lw=0.8)
+        ax.grid(alpha=0.3)
+        ax.set_ylim(0, 100)
+    axes[0].axvline(1.0, color="r", ls=":", lw=0.8)
+    axes[1].axvline(60, color="r", ls=":", lw=0.8)
+    axes[0].set_xlabel("environment steps, millions (demonstrations included); dotted: 1 M")
+    axes[1].set_xlabel("wall-clock minutes as measured (demonstrations included); dotted: 60")
+    axes[0].set_ylabel("seen-part success (%)")
+    fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncol=2)
+    fig.suptitle("lines: 200 validation trials (seeds 1 000 000..) per policy snapshot; stars: 500 seen test trials of the chosen "
+                 "snapshot; dashed: the paper's 94.2 %", fontsize=9)  # fmt: skip
+    fig.savefig(out, dpi=130)
+    with open(out.with_suffix(".csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {out} and {out.with_suffix('.csv')} ({len(rows)} points)")
+
+
+if __name__ == "__main__":
+    main()
