@@ -4,8 +4,8 @@ with a CSV of every point drawn (the figure's data, to commit beside it).
     python scripts/sample_efficiency_runs.py <out.png> <series> [<series> ...]
     series: "<label>;<run dir>;<validation file>[;demo=<env steps>:<wall s>][;star=<frames>:<success 0..1>]"
 
-A validation file holds lines "policy_<frames> <success 0..1> <mean peak force N> [<trials>]" (runs/s19/validate.sh;
-200 trials where the count is missing);
+A validation file holds lines "policy_<frames> <success 0..1> <mean peak force N> [<trials>]" (scripts/validate_snapshots.sh;
+200 trials where the count is missing, as in session 18-19 files);
 the wall time of a snapshot is its checkpoint's elapsed_s (plus the demonstrations' time), as the run measured it,
 so a run that shared the cores with other jobs is drawn slower than it would run alone: say so in its label.
 A star is a 500-trial seen test of the snapshot at <frames>."""
@@ -62,7 +62,8 @@ def main() -> None:
     axes[1].set_xlabel("wall-clock minutes as measured (demonstrations included); dotted: 60")
     axes[0].set_ylabel("seen-part success (%)")
     fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncol=2)
-    fig.suptitle("lines: 200 validation trials (seeds 1 000 000..) per policy snapshot; stars: 500 seen test trials of the chosen "
+    counts = "/".join(str(n) for n in sorted({r["trials"] for r in rows if r["kind"] == "validation"}))
+    fig.suptitle(f"lines: {counts} validation trials (seeds 1 000 000..) per policy snapshot; stars: 500 seen test trials of the chosen "
                  "snapshot; dashed: the paper's 94.2 %", fontsize=9)  # fmt: skip
     fig.savefig(out, dpi=130)
     with open(out.with_suffix(".csv"), "w", newline="") as f:
