@@ -1,6 +1,7 @@
 """Sample-efficiency variants: the coupled expert's demonstrations, behaviour cloning, DAgger recording,
 SAC's target networks and entropy tuning, and the smoke runs of ppo_bc and sac through the CLI."""
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -8,16 +9,18 @@ import pandas as pd
 import pytest
 import torch
 from tensordict import TensorDict
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from nasra.cli import main
-from nasra.config import SACConfig
+from nasra.config import PPOConfig, SACConfig
 from nasra.control import make_controller
 from nasra.control.baselines import RandomPolicy
 from nasra.rl import checkpoint
-from nasra.rl.bc import clone
+from nasra.rl.bc import clone, demo_nll, labels
 from nasra.rl.demos import load_demos, make_expert, rollout
 from nasra.rl.models import make_actor
 from nasra.rl.policy import PPOController
+from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
 from nasra.rollout import run_episode
 from nasra.task.assembly import AssemblyTask
@@ -164,6 +167,46 @@ def test_sac_soft_target_update_and_entropy_tuning():
         learner.update(_batch(64))
     # a fresh policy's entropy is far above the target -|A| = -7: the temperature must fall
     assert float(learner.loss_fn.log_alpha.detach().exp()) < alpha0
+
+
+def _ppo_batch(actor, n: int) -> TensorDict:
+    """n steps of random observations and rewards, with the actions and log-probabilities the actor sampled."""
+    td = TensorDict(observation=torch.randn(n, 60), batch_size=[n])
+    with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
+        actor(td)
+    z = torch.zeros(n, 1, dtype=torch.bool)
+    td["next"] = TensorDict({"observation": torch.randn(n, 60), "reward": torch.randn(n, 1), "done": z, "terminated": z, "truncated": z}, [n])
+    td["done"], td["terminated"] = z, z
+    return td
+
+
+def test_the_bc_anchor_keeps_a_fine_tuned_clone_on_its_demonstrations():
+    """PPO on rewards of pure noise pulls a clone off its demonstrations; with bc_anchor the same updates keep
+    (here: improve) its fit, so the anchor's gradient reaches the parameters PPO steps."""
+    torch.manual_seed(0)
+    obs = torch.randn(2048, 60)
+    act = (0.8 * torch.tanh(obs @ torch.randn(60, 7) / 8)).numpy()
+    act[:, 6] = 0.5 + 0.5 * act[:, 6]  # alpha in [0, 1]
+    actor = make_actor(60, 7, [64, 64], -0.5)
+    list(clone(actor, obs, act, epochs=20, lr=1e-3, batch=256, seed=0))
+    a = labels(act)
+    with torch.no_grad():
+        cloned = float(demo_nll(actor, obs, a)[0])
+    after = {}
+    for coeff in (0.0, 1.0):
+        torch.manual_seed(1)
+        policy = copy.deepcopy(actor)
+        learner = PPOLearner(PPOConfig(lr=1e-3, epochs=3, minibatch_size=256, bc_anchor=coeff), policy, 60,
+                             TensorDict(observation=torch.randn(2, 60), batch_size=[2]))  # fmt: skip
+        if coeff:
+            learner.anchor_to(obs, a)
+        for _ in range(10):
+            stats = learner.update(_ppo_batch(policy, 1024))
+        assert ("loss/bc_nll" in stats) == bool(coeff)
+        with torch.no_grad():
+            after[coeff] = float(demo_nll(policy, obs, a)[0])
+    assert after[0.0] > cloned + 0.3, (cloned, after)  # noise-driven PPO drifts off the demonstrations
+    assert after[1.0] < cloned, (cloned, after)  # the anchored run does not
 
 
 def _cli(tmp: Path, *args: str) -> None:

@@ -34,19 +34,28 @@ def set_norm(vecnorm: VecNormV2, mean: torch.Tensor, var: torch.Tensor, count: i
     vecnorm.freeze()
 
 
-def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int):
-    """Maximize log pi(a_demo | s_demo) over minibatches; yields (epoch, mean NLL, mean |mode - a_demo|) per epoch."""
+def labels(action: np.ndarray) -> torch.Tensor:
+    """Demonstrated actions as targets of the likelihood: float32, just inside the action bounds."""
     low, high = action_bounds(action.shape[1])
     a = torch.as_tensor(action, dtype=torch.float32)
-    a = torch.minimum(torch.maximum(a, low + BOUND_MARGIN), high - BOUND_MARGIN)
+    return torch.minimum(torch.maximum(a, low + BOUND_MARGIN), high - BOUND_MARGIN)
+
+
+def demo_nll(actor: ProbabilisticActor, obs_norm: torch.Tensor, a: torch.Tensor):
+    """Mean -log pi(a | s) over demonstration pairs (a from `labels`), and the distribution it came from."""
+    dist = actor.get_dist(TensorDict(observation=obs_norm, batch_size=[len(a)]))
+    return -dist.log_prob(a).mean(), dist
+
+
+def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int):
+    """Maximize log pi(a_demo | s_demo) over minibatches; yields (epoch, mean NLL, mean |mode - a_demo|) per epoch."""
+    a = labels(action)
     gen = torch.Generator().manual_seed(seed)
     optim = torch.optim.Adam(actor.parameters(), lr=lr)
     for epoch in range(epochs):
         nll_sum, err_sum, n = 0.0, 0.0, 0
         for idx in torch.randperm(len(a), generator=gen).split(batch):
-            td = TensorDict(observation=obs_norm[idx], batch_size=[len(idx)])
-            dist = actor.get_dist(td)
-            nll = -dist.log_prob(a[idx]).mean()
+            nll, dist = demo_nll(actor, obs_norm[idx], a[idx])
             optim.zero_grad()
             nll.backward()
             optim.step()

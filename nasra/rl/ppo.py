@@ -10,6 +10,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from nasra.config import PPOConfig
+from nasra.rl.bc import demo_nll
 from nasra.rl.models import make_critic
 
 LOSS_STATS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "kl_approx", "clip_fraction", "ESS")
@@ -38,6 +39,14 @@ class PPOLearner:
         self.loss_fn = ClipPPOLoss(actor, self.critic, clip_epsilon=hp.clip_epsilon, entropy_coeff=hp.entropy_coeff,
                                    critic_coeff=hp.critic_coeff, loss_critic_type="smooth_l1", normalize_advantage=True)  # fmt: skip
         self.optim = torch.optim.Adam(self.loss_fn.parameters(), lr=hp.lr)
+        self.actor = actor
+        self.demos: tuple[torch.Tensor, torch.Tensor] | None = None
+
+    def anchor_to(self, obs_norm: torch.Tensor, action: torch.Tensor) -> None:
+        """bc_anchor > 0: each actor step also lowers bc_anchor x the NLL of minibatch_size random demonstration
+        pairs (normalized observations, `bc.labels` actions): DAPG's imitation term, kept constant, so that a bad
+        batch cannot pull a cloned policy far from its demonstrations."""
+        self.demos = (obs_norm, action)
 
     def state_dict(self) -> dict[str, Any]:
         return {"critic": self.critic.state_dict(), "optim": self.optim.state_dict()}
@@ -59,6 +68,12 @@ class PPOLearner:
             for idx in torch.randperm(flat.numel()).split(hp.minibatch_size):
                 out = self.loss_fn(flat[idx])
                 loss = out["loss_critic"] if critic_only else out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+                if self.demos is not None and not critic_only:
+                    obs_d, act_d = self.demos
+                    pick = torch.randint(len(act_d), (hp.minibatch_size,))
+                    bc_nll, _ = demo_nll(self.actor, obs_d[pick], act_d[pick])
+                    loss = loss + hp.bc_anchor * bc_nll
+                    sums["bc_nll"] = sums.get("bc_nll", 0.0) + float(bc_nll.detach())
                 self.optim.zero_grad()
                 loss.backward()
                 grad_norm = torch.nn.utils.clip_grad_norm_(self.loss_fn.parameters(), hp.max_grad_norm)

@@ -150,6 +150,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     warm = hp.init != "scratch"
     if warm:
         vecnorm_of(env).freeze()  # the warm-started actor's input scaling stays fixed (also after a resume)
+    if isinstance(hp, PPOConfig) and hp.bc_anchor > 0:
+        learner.anchor_to(*normalized_demos(env, hp))  # after a resume too: the demonstrations are re-read
     collector_kwargs = dict(learner.collector_kwargs)
     if warm or frames > 0:
         collector_kwargs.pop("init_random_frames", None)  # a cloned or resumed actor acts from the start
@@ -292,13 +294,28 @@ def warm_start(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) ->
         start_from_policy(actor, env, cfg, hp)
     else:
         set_obs_stats(vn, obs)
-    obs_norm = (torch.as_tensor(obs) - vn.loc["observation"]) / vn.scale["observation"]
+    obs_norm = normalized(env, obs)
     print(f"behaviour cloning: {len(obs)} samples from {', '.join(m['dir'] for m in metas)}, {hp.bc_epochs} epochs")
     log = []
     for epoch, nll, err in tqdm(clone(actor, obs_norm, action, hp.bc_epochs, hp.bc_lr, hp.bc_batch, cfg.seed), total=hp.bc_epochs, desc="bc", unit="epoch"):
         log.append((epoch, nll, err))
     print(f"behaviour cloning: NLL {log[0][1]:.3f} -> {log[-1][1]:.3f}, mean |mode - demo| {log[0][2]:.3f} -> {log[-1][2]:.3f}")
     return log, metas
+
+
+def normalized_demos(env: TransformedEnv, hp: TrainConfig) -> tuple[torch.Tensor, torch.Tensor]:
+    """The demonstrations as the actor sees them: observations under the env's (frozen) normalization, actions
+    as likelihood targets."""
+    from nasra.rl.bc import labels
+    from nasra.rl.demos import load_demos
+
+    obs, action, _ = load_demos(hp.demos)
+    return normalized(env, obs), labels(action)
+
+
+def normalized(env: TransformedEnv, obs: np.ndarray) -> torch.Tensor:
+    vn = vecnorm_of(env)
+    return (torch.as_tensor(obs) - vn.loc["observation"]) / vn.scale["observation"]
 
 
 def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> None:
