@@ -170,14 +170,9 @@ def test_sac_soft_target_update_and_entropy_tuning():
 
 
 def _ppo_batch(actor, n: int) -> TensorDict:
-    """n steps of random observations and rewards, with the actions and log-probabilities the actor sampled."""
-    td = TensorDict(observation=torch.randn(n, 60), batch_size=[n])
+    """`_batch`'s random steps, with the actions and log-probabilities the actor samples on them (what PPO needs)."""
     with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
-        actor(td)
-    z = torch.zeros(n, 1, dtype=torch.bool)
-    td["next"] = TensorDict({"observation": torch.randn(n, 60), "reward": torch.randn(n, 1), "done": z, "terminated": z, "truncated": z}, [n])
-    td["done"], td["terminated"] = z, z
-    return td
+        return actor(_batch(n))
 
 
 def test_the_bc_anchor_keeps_a_fine_tuned_clone_on_its_demonstrations():
