@@ -55,7 +55,7 @@ def main() -> None:
     for ax in axes:
         ax.axhline(94.2, color="k", ls="--", lw=0.8)
         ax.grid(alpha=0.3)
-        ax.set_ylim(0, 100)
+        ax.set_ylim(-2, 100)  # below 0 so that runs at 0 % stay visible
     axes[0].axvline(1.0, color="r", ls=":", lw=0.8)
     axes[1].axvline(60, color="r", ls=":", lw=0.8)
     axes[0].set_xlabel("environment steps, millions (demonstrations included); dotted: 1 M")
