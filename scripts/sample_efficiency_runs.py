@@ -2,23 +2,27 @@
 with a CSV of every point drawn (the figure's data, to commit beside it).
 
     python scripts/sample_efficiency_runs.py <out.png> <series> [<series> ...]
-    series: "<label>;<run dir>;<validation file>[;demo=<env steps>:<wall s>][;star=<frames>:<success 0..1>]"
+    series: "<label>;<run dir>;<validation file>[;demo=<env steps>:<wall s>][;star=<frames>:<eval run dir>]"
 
 A validation file holds lines "policy_<frames> <success 0..1> <mean peak force N> [<trials>]" (scripts/validate_snapshots.sh;
 200 trials where the count is missing, as in session 18-19 files);
 the wall time of a snapshot is its checkpoint's elapsed_s (plus the demonstrations' time), as the run measured it,
 so a run that shared the cores with other jobs is drawn slower than it would run alone: say so in its label.
-A star is a 500-trial seen test of the snapshot at <frames>."""
+A star is the seen-part test of the snapshot at <frames>: its success and mean peak force are read from
+<eval run dir>/trials.parquet by nasra.evaluate.summarize (the metrics' one definition), not typed in."""
 
 import csv
 import sys
 from pathlib import Path
 
 import matplotlib
+import pandas as pd
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from nasra.config import CellConfig  # noqa: E402
+from nasra.evaluate import summarize  # noqa: E402
 from nasra.rl import checkpoint  # noqa: E402
 
 
@@ -35,9 +39,15 @@ def series_points(spec: str) -> tuple[str, list[dict], dict | None]:
                        "success": float(success), "mean_peak_force_n": float(force)})  # fmt: skip
     star = None
     if "star" in opt:
-        frames, success = opt["star"].split(":")
+        frames, eval_dir = opt["star"].split(":", 1)
         at = next(p for p in points if p["policy_frames"] == int(frames))
-        star = {**at, "kind": "test", "trials": 500, "success": float(success), "mean_peak_force_n": float("nan")}
+        trials = Path(eval_dir) / "trials.parquet"
+        if not trials.exists():
+            print(f"sample_efficiency_runs: no {trials} for the star of {label!r}", file=sys.stderr)
+            sys.exit(2)
+        test = summarize(pd.read_parquet(trials), CellConfig().f_limit_n)
+        star = {**at, "kind": "test", "trials": test["trials"], "success": round(test["success_rate"], 4),
+                "mean_peak_force_n": round(test["peak_force_mean_n"], 4)}  # fmt: skip
     return label, points, star
 
 
@@ -62,8 +72,8 @@ def main() -> None:
     axes[1].set_xlabel("wall-clock minutes as measured (demonstrations included); dotted: 60")
     axes[0].set_ylabel("seen-part success (%)")
     fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncol=2)
-    counts = "/".join(str(n) for n in sorted({r["trials"] for r in rows if r["kind"] == "validation"}))
-    fig.suptitle(f"lines: {counts} validation trials (seeds 1 000 000..) per policy snapshot; stars: 500 seen test trials of the chosen "
+    counts = {kind: "/".join(str(n) for n in sorted({r["trials"] for r in rows if r["kind"] == kind})) for kind in ("validation", "test")}
+    fig.suptitle(f"lines: {counts['validation']} validation trials (seeds 1 000 000..) per policy snapshot; stars: {counts['test']} seen test trials of the chosen "
                  "snapshot; dashed: the paper's 94.2 %", fontsize=9)  # fmt: skip
     fig.savefig(out, dpi=130)
     with open(out.with_suffix(".csv"), "w", newline="") as f:
