@@ -16,13 +16,12 @@ import sys
 from pathlib import Path
 
 import matplotlib
-import pandas as pd
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from nasra.config import CellConfig  # noqa: E402
-from nasra.evaluate import summarize  # noqa: E402
+from nasra.evaluate import read_trials, summarize  # noqa: E402
 from nasra.rl import checkpoint  # noqa: E402
 
 
@@ -40,12 +39,13 @@ def series_points(spec: str) -> tuple[str, list[dict], dict | None]:
     star = None
     if "star" in opt:
         frames, eval_dir = opt["star"].split(":", 1)
-        at = next(p for p in points if p["policy_frames"] == int(frames))
+        at = next((p for p in points if p["policy_frames"] == int(frames)), None)
         trials = Path(eval_dir) / "trials.parquet"
-        if not trials.exists():
-            print(f"sample_efficiency_runs: no {trials} for the star of {label!r}", file=sys.stderr)
+        if at is None or not trials.exists():
+            problem = f"no validated snapshot at {frames} frames" if at is None else f"no {trials}"
+            print(f"sample_efficiency_runs: {problem} for the star of {label!r}", file=sys.stderr)
             sys.exit(2)
-        test = summarize(pd.read_parquet(trials), CellConfig().f_limit_n)
+        test = summarize(read_trials(trials), CellConfig().f_limit_n)
         star = {**at, "kind": "test", "trials": test["trials"], "success": round(test["success_rate"], 4),
                 "mean_peak_force_n": round(test["peak_force_mean_n"], 4)}  # fmt: skip
     return label, points, star
