@@ -29,7 +29,8 @@ def make_collector(cfg: NasraConfig, hp: TrainConfig, env, actor, seed: int, **k
 
 
 def vecnorm(env):
-    """The training env's VecNormV2 (nasra.rl.train.vecnorm_of; imported here, train imports this module)."""
+    """The training env's VecNormV2, None for a fixed normalization (nasra.rl.train.vecnorm_of; imported here,
+    train imports this module)."""
     from nasra.rl.train import vecnorm_of
 
     return vecnorm_of(env)
@@ -47,10 +48,14 @@ class RemoteCollector(Collector):
         print(f"{self!r}: {self.env.batch_size.numel()} envs")
 
     def norm_state(self) -> dict:
-        return vecnorm(self.env).get_extra_state()
+        from nasra.rl.train import norm_state
+
+        return norm_state(self.env)
 
     def set_norm_state(self, state: dict, freeze: bool = False) -> None:
         vn = vecnorm(self.env)
+        if vn is None:  # a fixed normalization, the same file in every env
+            return
         vn.set_extra_state(state)
         if freeze:
             vn.freeze()
@@ -96,8 +101,9 @@ class RayCollection:
         self.collector.update_policy_weights_()  # the first sync (then before every batch)
         print(f"collector=ray: {c.num_collectors} remote collectors x {hp.num_envs} envs on {have:g} cluster CPUs")
         vn = vecnorm(env)
-        self.frozen = bool(getattr(vn, "frozen", False))  # init=bc: the cloned actor's input scaling stays
-        self._push(vn.get_extra_state(), freeze=self.frozen)
+        self.frozen = vn is None or bool(vn.frozen)  # init=bc or init_policy: the warm-started actor's input scaling stays
+        if vn is not None:
+            self._push(vn.get_extra_state(), freeze=self.frozen)
 
     def _push(self, state: dict, freeze: bool = False) -> None:
         self.collector.map_fn("set_norm_state", list_of_args=[(state, freeze)] * self.collector.num_collectors)

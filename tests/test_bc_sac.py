@@ -240,6 +240,22 @@ def test_demos_bc_dagger_and_sac_smoke_runs_end_to_end(tmp_path):
     assert list(pd.read_parquet(ev / "trials.parquet")["controller"]) == ["sac", "sac"]
 
 
+def test_init_policy_normalizes_exactly_as_its_file(tmp_path):
+    """init=policy trains with the loaded policy's observation normalization bit for bit (what `nasra eval` of that
+    file uses). This file's features reach |loc| / scale = 294, where VecNormV2's float32 moments (var = m2 - m1^2)
+    lost up to 0.16 % of the scale."""
+    source = Path("reports/policy/ppo_bc_w2s_floor.pt")  # trained under the paper's MDP
+    run = tmp_path / "ft"
+    _cli(tmp_path, "train", "controller=ppo", *SMOKE, "experiment=paper_mdp", "controller.hparams.init=policy",
+         f"controller.hparams.init_policy={source}", f"hydra.run.dir={run}")  # fmt: skip
+    want = checkpoint.load(source)
+    start, end = checkpoint.load(run / "policies" / "policy_00000000.pt"), checkpoint.load(run / "policy.pt")
+    assert all(torch.equal(start["actor"][k], v) for k, v in want["actor"].items())
+    for got in (start, end):  # the normalization stays the file's through fine-tuning
+        assert torch.equal(got["obs_loc"], want["obs_loc"]) and torch.equal(got["obs_scale"], want["obs_scale"])
+    assert not all(torch.equal(end["actor"][k], v) for k, v in want["actor"].items())  # PPO did update the actor
+
+
 def test_a_student_cloned_from_its_teacher_starts_as_the_teacher(tmp_path, capsys):
     """demos.expert=teacher labels with a trained policy; init=bc with init_policy=<that policy> clones from its
     weights and keeps its normalization, so on the teacher's own (state) view the clone's error starts at zero,

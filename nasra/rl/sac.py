@@ -55,7 +55,7 @@ class SACLearner:
         self.frames += data.numel()
         if self.frames < self.warmup:
             return {}
-        if not self.vecnorm.frozen:
+        if self.vecnorm is not None and not self.vecnorm.frozen:  # None: a fixed normalization (init_policy)
             self.vecnorm.freeze()
         self.updates_owed += hp.updates_per_frame * data.numel()
         n = int(self.updates_owed)

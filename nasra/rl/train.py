@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import torch
 from tensordict import TensorDict
-from torchrl.envs import Compose, RewardScaling, RewardSum, StepCounter, TransformedEnv
+from torchrl.envs import Compose, ObservationNorm, RewardScaling, RewardSum, StepCounter, TransformedEnv
 from torchrl.envs.transforms import VecNormV2
 from tqdm import tqdm
 
@@ -38,9 +38,21 @@ def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
         RewardSum(),
         StepCounter(),
         RewardScaling(loc=0.0, scale=hp.reward_scale),
-        VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True),
+        observation_norm(hp),
     )
     return TransformedEnv(base, transforms)
+
+
+def observation_norm(hp: TrainConfig) -> VecNormV2 | ObservationNorm:
+    """Running statistics (VecNormV2; init=bc freezes them on the demonstrations), or, for a start from a
+    trained policy (init_policy), a fixed ObservationNorm with that policy's loc and scale: exactly what it was
+    trained and is evaluated with (nasra.rl.policy). VecNormV2's float32 moments cannot carry another run's
+    loc and scale: var = m2 - m1^2 cancels where the mean is large against the spread (up to 0.16 % scale error
+    seen, reports/README.md session 23). Built from the file each time, so a resume and Ray's remote envs agree."""
+    if hp.init != "scratch" and hp.init_policy:
+        state = checkpoint.load(Path(hp.init_policy))
+        return ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
+    return VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True)
 
 
 def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0,
@@ -59,17 +71,33 @@ def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, see
     return ParallelEnv(workers, make, mp_start_method="spawn")
 
 
-def vecnorm_of(env: TransformedEnv) -> VecNormV2:
-    return env.transform[-1]
+def vecnorm_of(env: TransformedEnv) -> VecNormV2 | None:
+    """The env's running observation statistics; None where the normalization is fixed (observation_norm)."""
+    t = env.transform[-1]
+    return t if isinstance(t, VecNormV2) else None
+
+
+def norm_state(env: TransformedEnv) -> dict:
+    """The running moments a checkpoint keeps ({} for a fixed normalization: the policy file's loc and scale)."""
+    vn = vecnorm_of(env)
+    return vn.get_extra_state() if vn is not None else {}
+
+
+def obs_loc_scale(env: TransformedEnv) -> tuple[torch.Tensor, torch.Tensor]:
+    """The env's observation normalization, (observation - loc) / scale, as the policy file stores it."""
+    t = env.transform[-1]
+    if isinstance(t, VecNormV2):
+        return t.loc["observation"], t.scale["observation"]
+    return t.loc, t.scale
 
 
 def policy_state(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> dict[str, Any]:
     """What evaluation needs: actor weights, the observation normalization, the architecture."""
-    vn = vecnorm_of(env)
+    loc, scale = obs_loc_scale(env)
     return {
         "actor": actor.state_dict(),
-        "obs_loc": vn.loc["observation"].clone(),
-        "obs_scale": vn.scale["observation"].clone(),
+        "obs_loc": loc.clone(),
+        "obs_scale": scale.clone(),
         "obs_dim": obs_layout(cfg).dim,
         "latent_shape": list(latent_shape(cfg) or []),
         "act_dim": action_dim(cfg),
@@ -139,7 +167,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if resume_state is not None:
         actor.load_state_dict(resume_state["actor"])
         learner.load_state_dict(resume_state)
-        vecnorm_of(env).set_extra_state(resume_state["vecnorm"])
+        if (vn := vecnorm_of(env)) is not None:
+            vn.set_extra_state(resume_state["vecnorm"])
         frames = int(resume_state["frames"])
         _set_rng_state(resume_state["rng"])
         mlflow_run_id = resume_state.get("mlflow_run_id")
@@ -148,8 +177,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if hp.init == "policy" and resume_state is None:
         start_from_policy(actor, env, cfg, hp)
     warm = hp.init != "scratch"
-    if warm:
-        vecnorm_of(env).freeze()  # the warm-started actor's input scaling stays fixed (also after a resume)
+    if warm and (vn := vecnorm_of(env)) is not None:
+        vn.freeze()  # the warm-started actor's input scaling stays fixed (also after a resume)
     if isinstance(hp, PPOConfig) and hp.bc_anchor > 0:
         learner.anchor_to(*normalized_demos(env, hp))  # after a resume too: the demonstrations are re-read
     collector_kwargs = dict(learner.collector_kwargs)
@@ -174,7 +203,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
         state = {
             **policy_state(actor, env, cfg, hp),
             **learner.state_dict(),
-            "vecnorm": vecnorm_of(env).get_extra_state(),
+            "vecnorm": norm_state(env),
             "frames": frames,
             "elapsed_s": elapsed(),
             "rng": _rng_state(),
@@ -289,10 +318,11 @@ def warm_start(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) ->
             raise UserError(f"demos in {m['dir']} were recorded at joint_speed_scale={m['joint_speed_scale']}, the policy uses {hp.joint_speed_scale}")
     if obs.shape[1] != obs_layout(cfg).dim or action.shape[1] != action_dim(cfg):
         raise UserError(f"demos have {obs.shape[1]}-D observations and {action.shape[1]}-D actions; this task needs other sizes")
-    vn = vecnorm_of(env)
     if hp.init_policy:
         start_from_policy(actor, env, cfg, hp)
     else:
+        vn = vecnorm_of(env)
+        assert vn is not None  # observation_norm: running statistics unless init_policy
         set_obs_stats(vn, obs)
     obs_norm = normalized(env, obs)
     print(f"behaviour cloning: {len(obs)} samples from {', '.join(m['dir'] for m in metas)}, {hp.bc_epochs} epochs")
@@ -314,15 +344,14 @@ def normalized_demos(env: TransformedEnv, hp: TrainConfig) -> tuple[torch.Tensor
 
 
 def normalized(env: TransformedEnv, obs: np.ndarray) -> torch.Tensor:
-    vn = vecnorm_of(env)
-    return (torch.as_tensor(obs) - vn.loc["observation"]) / vn.scale["observation"]
+    loc, scale = obs_loc_scale(env)
+    return (torch.as_tensor(obs) - loc) / scale
 
 
 def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> None:
-    """init=policy: the actor and the observation normalization of a trained policy (e.g. one trained on
-    perception=state, fine-tuned here under perception=pointcloud); the architecture must match."""
+    """init=policy: the actor of a trained policy (e.g. one trained on perception=state, fine-tuned here under
+    perception=pointcloud; the architecture must match); make_env gave the env that policy's normalization."""
     from nasra.cli import UserError
-    from nasra.rl.bc import set_norm
 
     assert hp.init_policy is not None  # config.validate: init=policy needs the file (init=bc: optional)
     state = checkpoint.load(Path(hp.init_policy))
@@ -331,7 +360,6 @@ def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainCon
     if theirs != ours or bool(state.get("state_scale", False)) != (hp.algorithm == "sac"):
         raise UserError(f"init_policy={hp.init_policy}: its network ({theirs}) is not this run's ({ours})")
     actor.load_state_dict(state["actor"])
-    set_norm(vecnorm_of(env), state["obs_loc"], state["obs_scale"] ** 2, 10**6)
     print(f"init=policy: actor and observation normalization from {hp.init_policy} ({state.get('frames', '?')} frames)")
 
 
