@@ -256,6 +256,15 @@ def test_init_policy_normalizes_exactly_as_its_file(tmp_path):
     assert not all(torch.equal(end["actor"][k], v) for k, v in want["actor"].items())  # PPO did update the actor
 
 
+def test_init_policy_of_another_network_is_one_line_exit_2(tmp_path, capsys):
+    """The policy file is checked against the run's network before the env normalizes with it."""
+    with pytest.raises(SystemExit) as exc:  # policy.pt: the defaults' 61-D observation; the paper's MDP has 60
+        _cli(tmp_path, "train", "controller=ppo", *SMOKE, "experiment=paper_mdp", "controller.hparams.init=policy",
+             "controller.hparams.init_policy=reports/policy/policy.pt", f"hydra.run.dir={tmp_path / 'run'}")  # fmt: skip
+    err = capsys.readouterr().err.strip()
+    assert exc.value.code == 2 and len(err.splitlines()) == 1 and "is not this run's" in err, err
+
+
 def test_a_student_cloned_from_its_teacher_starts_as_the_teacher(tmp_path, capsys):
     """demos.expert=teacher labels with a trained policy; init=bc with init_policy=<that policy> clones from its
     weights and keeps its normalization, so on the teacher's own (state) view the clone's error starts at zero,

@@ -38,19 +38,19 @@ def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
         RewardSum(),
         StepCounter(),
         RewardScaling(loc=0.0, scale=hp.reward_scale),
-        observation_norm(hp),
+        observation_norm(cfg, hp),
     )
     return TransformedEnv(base, transforms)
 
 
-def observation_norm(hp: TrainConfig) -> VecNormV2 | ObservationNorm:
+def observation_norm(cfg: NasraConfig, hp: TrainConfig) -> VecNormV2 | ObservationNorm:
     """Running statistics (VecNormV2; init=bc freezes them on the demonstrations), or, for a start from a
     trained policy (init_policy), a fixed ObservationNorm with that policy's loc and scale: exactly what it was
     trained and is evaluated with (nasra.rl.policy). VecNormV2's float32 moments cannot carry another run's
     loc and scale: var = m2 - m1^2 cancels where the mean is large against the spread (up to 0.16 % scale error
     seen, reports/README.md session 23). Built from the file each time, so a resume and Ray's remote envs agree."""
     if hp.init != "scratch" and hp.init_policy:
-        state = checkpoint.load(Path(hp.init_policy))
+        state = init_policy_state(cfg, hp)
         return ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
     return VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True)
 
@@ -351,6 +351,13 @@ def normalized(env: TransformedEnv, obs: np.ndarray) -> torch.Tensor:
 def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) -> None:
     """init=policy: the actor of a trained policy (e.g. one trained on perception=state, fine-tuned here under
     perception=pointcloud; the architecture must match); make_env gave the env that policy's normalization."""
+    state = init_policy_state(cfg, hp)
+    actor.load_state_dict(state["actor"])
+    print(f"init=policy: actor and observation normalization from {hp.init_policy} ({state.get('frames', '?')} frames)")
+
+
+def init_policy_state(cfg: NasraConfig, hp: TrainConfig) -> dict[str, Any]:
+    """The policy file of init_policy, checked against this run's network (a one-line error if it differs)."""
     from nasra.cli import UserError
 
     assert hp.init_policy is not None  # config.validate: init=policy needs the file (init=bc: optional)
@@ -359,8 +366,7 @@ def start_from_policy(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainCon
     theirs = {k: list(state.get(k) or []) if k == "latent_shape" else state.get(k) for k in ours}
     if theirs != ours or bool(state.get("state_scale", False)) != (hp.algorithm == "sac"):
         raise UserError(f"init_policy={hp.init_policy}: its network ({theirs}) is not this run's ({ours})")
-    actor.load_state_dict(state["actor"])
-    print(f"init=policy: actor and observation normalization from {hp.init_policy} ({state.get('frames', '?')} frames)")
+    return state
 
 
 def deterministic_eval(cfg: NasraConfig, hp: TrainConfig, actor, env: TransformedEnv) -> dict[str, float]:
