@@ -54,8 +54,6 @@ class RemoteCollector(Collector):
 
     def set_norm_state(self, state: dict, freeze: bool = False) -> None:
         vn = vecnorm(self.env)
-        if vn is None:  # a fixed normalization, the same file in every env
-            return
         vn.set_extra_state(state)
         if freeze:
             vn.freeze()
