@@ -50,11 +50,16 @@ def demo_nll(actor: ProbabilisticActor, obs_norm: torch.Tensor, a: torch.Tensor)
     return -dist.log_prob(a).mean(), dist
 
 
-def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int):
-    """Maximize log pi(a_demo | s_demo) over minibatches; yields (epoch, mean NLL, mean |mode - a_demo|) per epoch."""
+def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int,
+          schedule: str = "constant"):  # fmt: skip
+    """Maximize log pi(a_demo | s_demo) over minibatches; yields (epoch, mean NLL, mean |mode - a_demo|) per epoch.
+    schedule=cosine anneals the learning rate from lr to 0 over all the minibatch steps (torch's CosineAnnealingLR):
+    a constant lr leaves the fit at Adam's noise floor, coarser than the fine motions near a seat."""
     a = labels(action)
     gen = torch.Generator().manual_seed(seed)
     optim = torch.optim.Adam(actor.parameters(), lr=lr)
+    steps = epochs * -(-len(a) // batch)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(optim, T_max=steps) if schedule == "cosine" else None
     for epoch in range(epochs):
         nll_sum, err_sum, n = 0.0, 0.0, 0
         for idx in torch.randperm(len(a), generator=gen).split(batch):
@@ -62,6 +67,8 @@ def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray,
             optim.zero_grad()
             nll.backward()
             optim.step()
+            if sched is not None:
+                sched.step()
             with torch.no_grad():
                 err = (dist.deterministic_sample - a[idx]).abs().mean()
             nll_sum += float(nll.detach()) * len(idx)

@@ -37,5 +37,6 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   bc_epochs: 30                # bc: passes over the demonstrations
   bc_lr: 1.0e-3                # bc: Adam learning rate of the cloning
   bc_batch: 512                # bc: minibatch size of the cloning
+  bc_lr_schedule: constant     # bc: constant, or cosine (bc_lr annealed to 0 over the cloning: a finer fit)
   critic_warmup_iters: 0       # first iterations that fit only the critic (keeps a cloned actor while the value catches up)
   in_hand_starts: 0.0          # curriculum: fraction of training episodes that start with the part grasped (evaluation: never)
