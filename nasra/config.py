@@ -275,6 +275,7 @@ class TrainConfig:
     bc_lr: float = 1.0e-3  # bc: Adam learning rate
     bc_batch: int = 512  # bc: minibatch size
     bc_lr_schedule: str = "constant"  # bc: constant, or cosine (lr annealed to 0 over the cloning)
+    bc_loss: str = "nll"  # bc: nll (the likelihood), or mse (the mode's squared error in action units; the NLL fits the scale)
     critic_warmup_iters: int = 0  # iterations that train only the critic(s) (after bc: keep the cloned actor)
     init_alpha: float | None = 0.2  # scratch: the initial mode of alpha (None: 0.5, the middle of its bounds)
     in_hand_starts: float = 0.0  # curriculum: fraction of training episodes that start with the part grasped (evals never)
@@ -413,6 +414,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     _check(hp.init != "policy" or hp.init_policy is not None, "controller.hparams.init_policy", "init=policy needs a policy file, got null")
     _check(hp.init_policy is None or os.path.isfile(hp.init_policy), "controller.hparams.init_policy", f"no policy file {hp.init_policy}")
     _check(hp.bc_lr_schedule in ("constant", "cosine"), "controller.hparams.bc_lr_schedule", f"unknown schedule '{hp.bc_lr_schedule}' (choose from constant, cosine)")
+    _check(hp.bc_loss in ("nll", "mse"), "controller.hparams.bc_loss", f"unknown loss '{hp.bc_loss}' (choose from nll, mse)")
     _check(hp.init_alpha is None or 0.0 < hp.init_alpha < 1.0, "controller.hparams.init_alpha", f"a value in (0, 1), got {hp.init_alpha}")
     positive = ("num_envs", "frames_per_batch", "update_threads") + (("epochs", "minibatch_size") if isinstance(hp, PPOConfig) else ("batch_size", "buffer_size", "updates_per_frame"))
     for k in positive:

@@ -50,9 +50,24 @@ def demo_nll(actor: ProbabilisticActor, obs_norm: torch.Tensor, a: torch.Tensor)
     return -dist.log_prob(a).mean(), dist
 
 
+def mode_mse_loss(actor: ProbabilisticActor, obs_norm: torch.Tensor, a: torch.Tensor):
+    """bc_loss=mse: the mean squared error of the mode (the action `nasra eval` takes) in action units, plus the NLL
+    of the labels under the same distribution with its loc detached, so that the likelihood fits only the scale
+    (the exploration PPO starts from). Returns (loss, NLL, distribution).
+    Why not the NLL alone: a TanhNormal's likelihood is measured before the tanh, where alpha 0.001 and 0.01 lie
+    1.2 apart while the decisions to close or release (alpha 0 -> 0.1, hold -> hold - 0.16) move it 0.4-2.3;
+    so the NLL spends the fit on labels at the bounds, and the clone blurs the gripper's decisions."""
+    td = TensorDict(observation=obs_norm, batch_size=[len(a)])
+    dist = actor.get_dist(td)
+    mse = ((dist.deterministic_sample - a) ** 2).sum(-1).mean()
+    nll = -actor.build_dist_from_params(TensorDict(loc=td["loc"].detach(), scale=td["scale"], batch_size=[len(a)])).log_prob(a).mean()
+    return mse + nll, nll, dist
+
+
 def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int,
-          schedule: str = "constant"):  # fmt: skip
-    """Maximize log pi(a_demo | s_demo) over minibatches; yields (epoch, mean NLL, mean |mode - a_demo|) per epoch.
+          schedule: str = "constant", loss: str = "nll"):  # fmt: skip
+    """Fit the actor to the demonstrations over minibatches (loss=nll: maximize log pi(a_demo | s_demo); mse:
+    `mode_mse_loss`); yields (epoch, mean NLL, mean |mode - a_demo|) per epoch.
     schedule=cosine anneals the learning rate from lr to 0 over all the minibatch steps (torch's CosineAnnealingLR):
     a constant lr leaves the fit at Adam's noise floor, coarser than the fine motions near a seat."""
     a = labels(action)
@@ -63,9 +78,13 @@ def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray,
     for epoch in range(epochs):
         nll_sum, err_sum, n = 0.0, 0.0, 0
         for idx in torch.randperm(len(a), generator=gen).split(batch):
-            nll, dist = demo_nll(actor, obs_norm[idx], a[idx])
+            if loss == "mse":
+                total, nll, dist = mode_mse_loss(actor, obs_norm[idx], a[idx])
+            else:
+                nll, dist = demo_nll(actor, obs_norm[idx], a[idx])
+                total = nll
             optim.zero_grad()
-            nll.backward()
+            total.backward()
             optim.step()
             if sched is not None:
                 sched.step()
