@@ -4,7 +4,8 @@
 # followed by a clone on all demos so far), then controller=ppo_bc on all five demo sets.
 #   bash scripts/bc_pipeline.sh <out name> [overrides ...]
 # Overrides of demos.* (or +demos.*) go to every `nasra demos` call; experiment=, gripper.* and cell.* to every
-# command (the demonstrations, the clones and PPO must see the same hand); the others to the final nasra train.
+# command (the demonstrations, the clones and PPO must see the same hand); controller.hparams.bc_* (how to clone)
+# to every clone and the final nasra train; the others to the final nasra train.
 # The shipped ppo_bc*.pt were made under the paper's MDP (before 2026-12-17's defaults), so to remake them:
 #   bash scripts/bc_pipeline.sh w2c experiment=paper_mdp controller.name=ppo_bc_w2c reward.w2=1e-3 seed=6
 #   bash scripts/bc_pipeline.sh w2r +demos.reactive.release_depth=0.03 controller.name=ppo_bc_w2r reward.w2=1e-3 seed=6
@@ -13,26 +14,27 @@
 set -euo pipefail
 [ -d nasra/conf ] || { echo "bc_pipeline.sh: run it from the repository root" >&2; exit 2; }
 name=${1:?usage: bash scripts/bc_pipeline.sh <out name> [overrides...]}; shift
-demos_args=(); train_args=(); common=()
+demos_args=(); train_args=(); common=(); clone_args=()
 for a in "$@"; do
   if [[ $a =~ ^\+?demos\. ]]; then demos_args+=("$a")
   elif [[ $a =~ ^(experiment=|gripper\.|cell\.) ]]; then common+=("$a")
+  elif [[ $a =~ ^controller\.hparams\.bc_ ]]; then clone_args+=("$a")
   else train_args+=("$a"); fi
 done
 times=runs/train/${name}_times.txt; mkdir -p runs/train; : > "$times"
 stage() { local label=$1; shift; local t0=$SECONDS; "$@"; echo "$label $((SECONDS - t0))" >> "$times"; }
 demos=runs/demos/${name}_x0
 stage demos_x0 nasra demos "${common[@]}" "${demos_args[@]}" demos.episodes=600 hydra.run.dir="$demos"
-stage clone_r0 nasra train controller=bc_dagger "${common[@]}" "controller.hparams.demos=[$demos]" hydra.run.dir=runs/train/${name}_bc_r0
+stage clone_r0 nasra train controller=bc_dagger "${common[@]}" "${clone_args[@]}" "controller.hparams.demos=[$demos]" hydra.run.dir=runs/train/${name}_bc_r0
 betas=(0.5 0.2 0.0 0.0)
 for r in 1 2 3 4; do
   stage demos_x$r nasra demos "${common[@]}" "${demos_args[@]}" demos.learner=runs/train/${name}_bc_r$((r - 1)) demos.beta=${betas[r-1]} demos.keep_failed=true \
     demos.episodes=300 demos.seed=$((3000000 + r * 100000)) hydra.run.dir=runs/demos/${name}_x$r
   demos="$demos,runs/demos/${name}_x$r"
   if [ "$r" -lt 4 ]; then
-    stage clone_r$r nasra train controller=bc_dagger "${common[@]}" "controller.hparams.demos=[$demos]" hydra.run.dir=runs/train/${name}_bc_r$r
+    stage clone_r$r nasra train controller=bc_dagger "${common[@]}" "${clone_args[@]}" "controller.hparams.demos=[$demos]" hydra.run.dir=runs/train/${name}_bc_r$r
   fi
 done
-stage ppo_bc nasra train controller=ppo_bc "${common[@]}" "controller.hparams.demos=[$demos]" "${train_args[@]}" hydra.run.dir=runs/train/$name
+stage ppo_bc nasra train controller=ppo_bc "${common[@]}" "${clone_args[@]}" "controller.hparams.demos=[$demos]" "${train_args[@]}" hydra.run.dir=runs/train/$name
 awk '{s += $2} END {print "total", s}' "$times" >> "$times"
 cat "$times"

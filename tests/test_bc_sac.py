@@ -137,6 +137,29 @@ def test_cloning_fits_demos_and_beats_random(cfg_factory):
     assert np.mean(progress["clone"]) > np.mean(progress["random"]) + 0.05, progress
 
 
+def test_mode_mse_cloning_keeps_the_gripper_decisions_the_likelihood_blurs(cfg_factory):
+    """bc_loss=mse against the NLL on the same demonstrations: at the expert's first closing step (alpha 0 -> its
+    first ramp value) the NLL clone's mode barely moves alpha (the likelihood is measured before the tanh, where
+    the labels at alpha's bound dominate), the mode-MSE clone takes most of the step."""
+    task, expert = _expert(cfg_factory)
+    obs, act = zip(*[rollout(task, expert, 2_000_000 + i)[:2] for i in range(12)], strict=True)
+    obs_np, act_np = np.concatenate(obs), np.concatenate(act)
+    obs_norm = torch.as_tensor((obs_np - obs_np.mean(0)) / (obs_np.std(0) + 1e-3))
+    prev = obs_np[:, task.layout.slices()["prev_action"]][:, 6]
+    first_close = (prev < 0.05) & (act_np[:, 6] > prev + 0.05)
+    assert first_close.sum() >= 12  # at least one per episode
+    taken = {}
+    for loss in ("nll", "mse"):
+        torch.manual_seed(0)
+        actor = make_actor(60, 7, [128, 128], -1.5)
+        log = list(clone(actor, obs_norm, act_np, epochs=40, lr=1e-3, batch=256, seed=0, schedule="cosine", loss=loss))
+        assert log[-1][1] < log[0][1] - 3.0  # the NLL falls under both (under mse it fits the scale alone)
+        with torch.no_grad():
+            mode = actor.get_dist(TensorDict(observation=obs_norm, batch_size=[len(obs_norm)])).deterministic_sample[:, 6].numpy()
+        taken[loss] = float(np.mean((mode[first_close] - prev[first_close]) / (act_np[first_close, 6] - prev[first_close])))
+    assert taken["mse"] > 0.5 and taken["mse"] > taken["nll"] + 0.2, taken
+
+
 def _batch(n: int) -> TensorDict:
     z = lambda: torch.zeros(n, 1, dtype=torch.bool)  # noqa: E731
     nxt = TensorDict({"observation": torch.randn(n, 60), "reward": torch.randn(n, 1), "done": z(), "terminated": z(), "truncated": z()}, [n])
