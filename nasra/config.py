@@ -210,7 +210,7 @@ class ReportConfig:
 
     out_dir: str = "reports"  # the files land here, all together, once every one is made
     controllers: list[str] = field(default_factory=lambda: ["pid_rigid", "impedance_soft", "ppo"])  # Table 1 rows, in order
-    extras: list[str] = field(default_factory=lambda: ["ppo_in_hand", "bc_dagger", "ppo_bc", "ppo_bc_w2c", "ppo_bc_w2s_floor", "sac"])  # extra, labelled rows: shown when an eval exists
+    extras: list[str] = field(default_factory=lambda: ["ppo_in_hand", "bc_dagger", "ppo_bc", "ppo_bc_w2c", "ppo_bc_w2s_floor", "bc_dagger_mse", "sac"])  # extra, labelled rows: shown when an eval exists
     # explicit eval runs, object set -> controller -> MLflow run id; null: the latest FINISHED eval by start time
     eval_runs: dict[str, dict[str, str | None]] = field(
         default_factory=lambda: {objs: {"pid_rigid": None, "impedance_soft": None, "ppo": None} for objs in ("seen", "unseen")}
@@ -274,8 +274,8 @@ class TrainConfig:
     bc_epochs: int = 30  # bc: passes over the demonstrations
     bc_lr: float = 1.0e-3  # bc: Adam learning rate
     bc_batch: int = 512  # bc: minibatch size
-    bc_lr_schedule: str = "constant"  # bc: constant, or cosine (lr annealed to 0 over the cloning)
-    bc_loss: str = "nll"  # bc: nll (the likelihood), or mse (the mode's squared error in action units; the NLL fits the scale)
+    bc_lr_schedule: str = "cosine"  # bc: cosine (lr annealed to 0 over the cloning) or constant (every clone before 2026-12-19)
+    bc_loss: str = "mse"  # bc: mse (the mode's squared error in action units; the NLL fits the scale) or nll (before 2026-12-19)
     critic_warmup_iters: int = 0  # iterations that train only the critic(s) (after bc: keep the cloned actor)
     init_alpha: float | None = 0.2  # scratch: the initial mode of alpha (None: 0.5, the middle of its bounds)
     in_hand_starts: float = 0.0  # curriculum: fraction of training episodes that start with the part grasped (evals never)

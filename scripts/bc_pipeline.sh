@@ -6,9 +6,11 @@
 # Overrides of demos.* (or +demos.*) go to every `nasra demos` call; experiment=, gripper.* and cell.* to every
 # command (the demonstrations, the clones and PPO must see the same hand); controller.hparams.bc_* (how to clone)
 # to every clone and the final nasra train; the others to the final nasra train.
-# The shipped ppo_bc*.pt were made under the paper's MDP (before 2026-12-17's defaults), so to remake them:
-#   bash scripts/bc_pipeline.sh w2c experiment=paper_mdp controller.name=ppo_bc_w2c reward.w2=1e-3 seed=6
-#   bash scripts/bc_pipeline.sh w2r +demos.reactive.release_depth=0.03 controller.name=ppo_bc_w2r reward.w2=1e-3 seed=6
+# The shipped ppo_bc*.pt were made under the paper's MDP (before 2026-12-17's defaults) and cloned by the likelihood at a
+# constant lr (before 2026-12-19's bc_loss=mse, bc_lr_schedule=cosine), so to remake them add $OLD_BC:
+#   OLD_BC="controller.hparams.bc_loss=nll controller.hparams.bc_lr_schedule=constant"
+#   bash scripts/bc_pipeline.sh w2c experiment=paper_mdp controller.name=ppo_bc_w2c reward.w2=1e-3 seed=6 $OLD_BC
+#   bash scripts/bc_pipeline.sh w2r +demos.reactive.release_depth=0.03 controller.name=ppo_bc_w2r reward.w2=1e-3 seed=6 $OLD_BC
 # Writes runs/demos/<name>_x{0..4}, runs/train/<name>_bc_r{0..3}, runs/train/<name> and the stage times
 # (seconds, wall clock) to runs/train/<name>_times.txt.
 set -euo pipefail

@@ -10,6 +10,8 @@
 # normalization, on all rounds so far, BC_EPOCHS (default 30) passes at Adam lr BC_LR (default 1e-4: small steps
 # from a trained policy; on the first round's labels, 1e-3, the default from scratch, took the first epoch's mean
 # |mode - label| from the teacher's 0.020 up to 0.028 and ended at 0.0155, against 0.0144 at 1e-4).
+# The clones fit the likelihood at a constant lr (bc_loss=nll, bc_lr_schedule=constant: how pc_student.pt was made, and
+# pinned here; the defaults since 2026-12-19 are mse and cosine, not measured for distillation).
 # Writes runs/demos/<name>_d<r>, runs/train/<name>_r<r> and the stage times (seconds, wall clock) to
 # runs/train/<name>_times.txt.
 set -euo pipefail
@@ -27,7 +29,7 @@ for r in $(seq 1 "$rounds"); do
   demos="${demos:+$demos,}runs/demos/${name}_d$r"
   stage clone_r$r nasra train controller=bc_dagger controller.name="$name" controller.hparams.init_policy="$teacher" \
     "controller.hparams.demos=[$demos]" controller.hparams.bc_lr="$bc_lr" controller.hparams.bc_epochs="$bc_epochs" \
-    controller.hparams.env_threads=1 "$@" hydra.run.dir=runs/train/${name}_r$r
+    controller.hparams.bc_loss=nll controller.hparams.bc_lr_schedule=constant controller.hparams.env_threads=1 "$@" hydra.run.dir=runs/train/${name}_r$r
   learner=runs/train/${name}_r$r/policy.pt
 done
 awk '{s += $2} END {print "total", s}' "$times" >> "$times"

@@ -3,6 +3,8 @@ with a CSV of every point drawn (the figure's data, to commit beside it).
 
     python scripts/sample_efficiency_runs.py <out.png> <series> [<series> ...]
     series: "<label>;<run dir>;<validation file>[;demo=<env steps>:<wall s>][;star=<frames>:<eval run dir>]"
+            or "csv=<file>[;<label>...]": series of an earlier figure's CSV (all, or those labels), drawn as they were
+            measured, for runs whose dirs are gone (the CSV is that figure's committed data)
 
 A validation file holds lines "policy_<frames> <success 0..1> <mean peak force N> [<trials>]" (scripts/validate_snapshots.sh;
 200 trials where the count is missing, as in session 18-19 files);
@@ -26,7 +28,16 @@ from nasra.rl import checkpoint  # noqa: E402
 
 
 def series_points(spec: str) -> tuple[str, list[dict], dict | None]:
-    label, run, val, *opts = spec.split(";")
+    parts = spec.split(";")
+    problem = "needs <label>;<run dir>;<validation file>" if len(parts) < 3 else None
+    label, run, val, *opts = parts + [""] * (3 - len(parts))
+    if problem is None and not Path(val).is_file():
+        problem = f"no validation file {val!r}"
+    if problem is None and (bad := [o for o in opts if "=" not in o]):
+        problem = f"options are demo=... or star=..., got {bad} (is there a ';' in the label?)"
+    if problem:
+        print(f"sample_efficiency_runs: series {label!r}: {problem}", file=sys.stderr)
+        sys.exit(2)
     opt = dict(o.split("=", 1) for o in opts)
     demo_steps, demo_s = (float(v) for v in opt.get("demo", "0:0").split(":"))
     points = []
@@ -51,12 +62,32 @@ def series_points(spec: str) -> tuple[str, list[dict], dict | None]:
     return label, points, star
 
 
+def csv_series(spec: str) -> list[tuple[str, list[dict], dict | None]]:
+    """The series of an earlier CSV of this script, in its order: (label, validation points, test star or None)."""
+    path, *labels = spec.removeprefix("csv=").split(";")
+    if not Path(path).is_file():
+        print(f"sample_efficiency_runs: no CSV {path}", file=sys.stderr)
+        sys.exit(2)
+    with open(path, newline="") as f:
+        kinds = {"series": str, "kind": str, "trials": int, "policy_frames": int, "env_steps": int}
+        rows = [{k: kinds.get(k, float)(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    names = list(dict.fromkeys(r["series"] for r in rows))
+    if missing := [x for x in labels if x not in names]:
+        print(f"sample_efficiency_runs: {path} has no series {missing}", file=sys.stderr)
+        sys.exit(2)
+    out = []
+    for name in labels or names:
+        mine = [r for r in rows if r["series"] == name]
+        out.append((name, [r for r in mine if r["kind"] == "validation"], next((r for r in mine if r["kind"] == "test"), None)))
+    return out
+
+
 def main() -> None:
     out = Path(sys.argv[1])
     fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True, constrained_layout=True)
     rows = []
-    for spec in sys.argv[2:]:
-        label, points, star = series_points(spec)
+    series = [s for spec in sys.argv[2:] for s in (csv_series(spec) if spec.startswith("csv=") else [series_points(spec)])]
+    for label, points, star in series:
         rows += points + ([star] if star else [])
         for ax, key, scale in ((axes[0], "env_steps", 1e-6), (axes[1], "minutes", 1.0)):
             line = ax.plot([scale * p[key] for p in points], [100 * p["success"] for p in points], marker="o", ms=3, label=label)[0]

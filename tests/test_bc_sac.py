@@ -121,7 +121,7 @@ def test_cloning_fits_demos_and_beats_random(cfg_factory):
     torch.manual_seed(0)
     actor = make_actor(60, 7, [128, 128], -0.5)
     obs_norm = torch.as_tensor((obs_np - loc) / scale)
-    log = list(clone(actor, obs_norm, act_np, epochs=40, lr=1e-3, batch=256, seed=0))
+    log = list(clone(actor, obs_norm, act_np, epochs=40, lr=1e-3, batch=256, seed=0, schedule="cosine", loss="mse"))
     assert log[-1][1] < log[0][1] - 3.0  # the imitation NLL falls
     assert log[-1][2] < 0.5 * log[0][2]  # and the mode moves onto the labels
     state = {"actor": actor.state_dict(), "obs_loc": torch.as_tensor(loc), "obs_scale": torch.as_tensor(scale), "obs_dim": 60,
@@ -206,7 +206,7 @@ def test_the_bc_anchor_keeps_a_fine_tuned_clone_on_its_demonstrations():
     act = (0.8 * torch.tanh(obs @ torch.randn(60, 7) / 8)).numpy()
     act[:, 6] = 0.5 + 0.5 * act[:, 6]  # alpha in [0, 1]
     actor = make_actor(60, 7, [64, 64], -0.5)
-    list(clone(actor, obs, act, epochs=20, lr=1e-3, batch=256, seed=0))
+    list(clone(actor, obs, act, epochs=20, lr=1e-3, batch=256, seed=0, schedule="cosine", loss="mse"))
     a = labels(act)
     with torch.no_grad():
         cloned = float(demo_nll(actor, obs, a)[0])

@@ -64,8 +64,8 @@ def mode_mse_loss(actor: ProbabilisticActor, obs_norm: torch.Tensor, a: torch.Te
     return mse + nll, nll, dist
 
 
-def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int,
-          schedule: str = "constant", loss: str = "nll"):  # fmt: skip
+def clone(actor: ProbabilisticActor, obs_norm: torch.Tensor, action: np.ndarray, epochs: int, lr: float, batch: int, seed: int, *,
+          schedule: str, loss: str):  # fmt: skip
     """Fit the actor to the demonstrations over minibatches (loss=nll: maximize log pi(a_demo | s_demo); mse:
     `mode_mse_loss`); yields (epoch, mean NLL, mean |mode - a_demo|) per epoch.
     schedule=cosine anneals the learning rate from lr to 0 over all the minibatch steps (torch's CosineAnnealingLR):

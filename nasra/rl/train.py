@@ -327,7 +327,7 @@ def warm_start(actor, env: TransformedEnv, cfg: NasraConfig, hp: TrainConfig) ->
     obs_norm = normalized(env, obs)
     print(f"behaviour cloning: {len(obs)} samples from {', '.join(m['dir'] for m in metas)}, {hp.bc_epochs} epochs")
     log = []
-    for epoch, nll, err in tqdm(clone(actor, obs_norm, action, hp.bc_epochs, hp.bc_lr, hp.bc_batch, cfg.seed, hp.bc_lr_schedule, hp.bc_loss), total=hp.bc_epochs, desc="bc", unit="epoch"):
+    for epoch, nll, err in tqdm(clone(actor, obs_norm, action, hp.bc_epochs, hp.bc_lr, hp.bc_batch, cfg.seed, schedule=hp.bc_lr_schedule, loss=hp.bc_loss), total=hp.bc_epochs, desc="bc", unit="epoch"):
         log.append((epoch, nll, err))
     print(f"behaviour cloning: NLL {log[0][1]:.3f} -> {log[-1][1]:.3f}, mean |mode - demo| {log[0][2]:.3f} -> {log[-1][2]:.3f}")
     return log, metas

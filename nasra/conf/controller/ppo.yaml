@@ -37,7 +37,8 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   bc_epochs: 30                # bc: passes over the demonstrations
   bc_lr: 1.0e-3                # bc: Adam learning rate of the cloning
   bc_batch: 512                # bc: minibatch size of the cloning
-  bc_lr_schedule: constant     # bc: constant, or cosine (bc_lr annealed to 0 over the cloning: a finer fit)
-  bc_loss: nll                 # bc: nll (likelihood), or mse (the mode's error in action units; the NLL fits only the scale)
+  bc_lr_schedule: cosine       # bc: cosine (bc_lr annealed to 0 over the cloning: a finer fit), or constant (every clone made before 2026-12-19)
+  bc_loss: mse                 # bc: mse (the mode's error in action units; the NLL fits only the scale), or nll (the likelihood: every clone
+                               # before 2026-12-19; its clones blur the gripper's decisions, reports/README.md session 25)
   critic_warmup_iters: 0       # first iterations that fit only the critic (keeps a cloned actor while the value catches up)
   in_hand_starts: 0.0          # curriculum: fraction of training episodes that start with the part grasped (evaluation: never)
