@@ -1,5 +1,6 @@
 """Behaviour cloning, the warm start of `controller.hparams.init=bc`: fit the PPO actor to recorded
-demonstrations (nasra/rl/demos.py) by maximum likelihood under its own bounded TanhNormal, on the
+demonstrations (nasra/rl/demos.py), its mode by squared error in action units and its scale by the likelihood
+under its own bounded TanhNormal (bc_loss=mse; bc_loss=nll: the likelihood alone, as before 2026-12-19), on the
 observation normalization the demonstrations define (frozen for the fine-tuning that follows)."""
 
 from __future__ import annotations
