@@ -16,6 +16,7 @@ A star is the seen-part test of the snapshot at <frames>: its success and mean p
 import csv
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 import matplotlib
 
@@ -27,17 +28,20 @@ from nasra.evaluate import read_trials, summarize  # noqa: E402
 from nasra.rl import checkpoint  # noqa: E402
 
 
+def fail(problem: str) -> NoReturn:
+    print(f"sample_efficiency_runs: {problem}", file=sys.stderr)
+    sys.exit(2)
+
+
 def series_points(spec: str) -> tuple[str, list[dict], dict | None]:
     parts = spec.split(";")
-    problem = "needs <label>;<run dir>;<validation file>" if len(parts) < 3 else None
-    label, run, val, *opts = parts + [""] * (3 - len(parts))
-    if problem is None and not Path(val).is_file():
-        problem = f"no validation file {val!r}"
-    if problem is None and (bad := [o for o in opts if "=" not in o]):
-        problem = f"options are demo=... or star=..., got {bad} (is there a ';' in the label?)"
-    if problem:
-        print(f"sample_efficiency_runs: series {label!r}: {problem}", file=sys.stderr)
-        sys.exit(2)
+    if len(parts) < 3:
+        fail(f"series {parts[0]!r}: needs <label>;<run dir>;<validation file>")
+    label, run, val, *opts = parts
+    if not Path(val).is_file():
+        fail(f"series {label!r}: no validation file {val!r}")
+    if bad := [o for o in opts if "=" not in o]:
+        fail(f"series {label!r}: options are demo=... or star=..., got {bad} (is there a ';' in the label?)")
     opt = dict(o.split("=", 1) for o in opts)
     demo_steps, demo_s = (float(v) for v in opt.get("demo", "0:0").split(":"))
     points = []
@@ -54,8 +58,7 @@ def series_points(spec: str) -> tuple[str, list[dict], dict | None]:
         trials = Path(eval_dir) / "trials.parquet"
         if at is None or not trials.exists():
             problem = f"no validated snapshot at {frames} frames" if at is None else f"no {trials}"
-            print(f"sample_efficiency_runs: {problem} for the star of {label!r}", file=sys.stderr)
-            sys.exit(2)
+            fail(f"{problem} for the star of {label!r}")
         test = summarize(read_trials(trials), CellConfig().f_limit_n)
         star = {**at, "kind": "test", "trials": test["trials"], "success": round(test["success_rate"], 4),
                 "mean_peak_force_n": round(test["peak_force_mean_n"], 4)}  # fmt: skip
@@ -66,15 +69,13 @@ def csv_series(spec: str) -> list[tuple[str, list[dict], dict | None]]:
     """The series of an earlier CSV of this script, in its order: (label, validation points, test star or None)."""
     path, *labels = spec.removeprefix("csv=").split(";")
     if not Path(path).is_file():
-        print(f"sample_efficiency_runs: no CSV {path}", file=sys.stderr)
-        sys.exit(2)
+        fail(f"no CSV {path}")
     with open(path, newline="") as f:
         kinds = {"series": str, "kind": str, "trials": int, "policy_frames": int, "env_steps": int}
         rows = [{k: kinds.get(k, float)(v) for k, v in r.items()} for r in csv.DictReader(f)]
     names = list(dict.fromkeys(r["series"] for r in rows))
     if missing := [x for x in labels if x not in names]:
-        print(f"sample_efficiency_runs: {path} has no series {missing}", file=sys.stderr)
-        sys.exit(2)
+        fail(f"{path} has no series {missing}")
     out = []
     for name in labels or names:
         mine = [r for r in rows if r["series"] == name]
