@@ -88,12 +88,14 @@ def main() -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True, constrained_layout=True)
     rows = []
     series = [s for spec in sys.argv[2:] for s in (csv_series(spec) if spec.startswith("csv=") else [series_points(spec)])]
-    for label, points, star in series:
+    for i, (label, points, star) in enumerate(series):
         rows += points + ([star] if star else [])
+        color, ls = f"C{i % 10}", ("-", "--", ":")[i // 10 % 3]  # past ten series the colours repeat with another line style
         for ax, key, scale in ((axes[0], "env_steps", 1e-6), (axes[1], "minutes", 1.0)):
-            line = ax.plot([scale * p[key] for p in points], [100 * p["success"] for p in points], marker="o", ms=3, label=label)[0]
+            x, y = [scale * p[key] for p in points], [100 * p["success"] for p in points]
+            ax.plot(x, y, marker="o", ms=3, color=color, ls=ls, label=label)
             if star:
-                ax.plot([scale * star[key]], [100 * star["success"]], marker="*", ms=13, mec="k", color=line.get_color(), ls="none")
+                ax.plot([scale * star[key]], [100 * star["success"]], marker="*", ms=13, mec="k", color=color, ls="none")
     for ax in axes:
         ax.axhline(94.2, color="k", ls="--", lw=0.8)
         ax.grid(alpha=0.3)
@@ -103,7 +105,7 @@ def main() -> None:
     axes[0].set_xlabel("environment steps, millions (demonstrations included); dotted: 1 M")
     axes[1].set_xlabel("wall-clock minutes as measured (demonstrations included); dotted: 60")
     axes[0].set_ylabel("seen-part success (%)")
-    fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncol=2)
+    fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncol=2, handlelength=4)
     counts = {kind: "/".join(str(n) for n in sorted({r["trials"] for r in rows if r["kind"] == kind})) for kind in ("validation", "test")}
     fig.suptitle(f"lines: {counts['validation']} validation trials (seeds 1 000 000..) per policy snapshot; stars: {counts['test']} seen test trials of the chosen "
                  "snapshot; dashed: the paper's 94.2 %", fontsize=9)  # fmt: skip
