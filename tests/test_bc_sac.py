@@ -341,3 +341,26 @@ def test_the_tcp_floor_keeps_the_squeeze_policy_s_finger_tips_off_the_table_at_a
         assert rec["success"], floor
         peaks[floor] = rec["peak_impact_force_n"]
     assert peaks[False] > 10.0 and peaks[True] == 0.0, peaks
+
+
+def test_ensemble_acts_with_the_mean_of_its_members_and_refuses_a_mismatched_member(cfg_factory):
+    """controller=bc_ensemble: each member normalizes the observation itself, the ensemble returns the mean action;
+    members trained under other settings (response_s, action filter, observation size) are refused in one line."""
+    from nasra.cli import UserError
+    from nasra.rl.policy import EnsembleController
+
+    files = ["reports/policy/bc_dagger_mse.pt", "reports/policy/ppo_bc_w2c.pt"]
+    task = AssemblyTask(cfg_factory("sim", ["experiment=paper_mdp"]))
+    ensemble, members = EnsembleController(checkpoints=files), [PPOController(checkpoint=f) for f in files]
+    obs, _ = task.reset(3)
+    for c in (ensemble, *members):
+        c.reset(task, obs)
+    for _ in range(20):
+        a, each = ensemble.action(obs), [m.action(obs) for m in members]
+        np.testing.assert_allclose(a, (each[0] + each[1]) / 2, atol=1e-6)
+        obs, *_ = task.step(ensemble.act(obs, {}))
+    assert np.abs(each[0] - each[1]).max() > 1e-3  # two different policies: the mean is not either of them
+    with pytest.raises(UserError, match="other observations, settings"):
+        EnsembleController(checkpoints=[files[0], "reports/policy/policy.pt"])  # trained with response_s 0.1, 61-D
+    with pytest.raises(UserError, match="two or more"):
+        EnsembleController(checkpoints=files[:1])

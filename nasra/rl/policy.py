@@ -130,3 +130,34 @@ class PPOController:
 
     def act(self, obs: np.ndarray, info: dict) -> Command:
         return self.task.command_from_action(self.action(obs) * self.scale)
+
+
+class EnsembleController:
+    """`controller=bc_ensemble`: the mean of several policies' actions, each after its own observation normalization
+    (e.g. the final clones of independent `scripts/bc_pipeline.sh` replicates). One clone's rare deviation from its
+    demonstrator is outvoted where the others do not share it."""
+
+    def __init__(self, name: str = "bc_ensemble", checkpoints: list[str] | None = None, deterministic: bool = True):
+        from nasra.cli import UserError
+
+        if not checkpoints or len(checkpoints) < 2:
+            raise UserError("controller.checkpoints: an ensemble needs two or more policies, e.g. controller.checkpoints=[a.pt,b.pt]")
+        self.name = name
+        self.members = [PPOController(name, c, deterministic) for c in checkpoints]
+        first = self.members[0]
+        for path, m in zip(checkpoints[1:], self.members[1:]):
+            if (m.obs_dim, m.trained_with, tuple(m.scale)) != (first.obs_dim, first.trained_with, tuple(first.scale)):
+                raise UserError(f"controller.checkpoints: {path} was trained with other observations, settings or joint speed than {checkpoints[0]}")
+        self.scale = first.scale
+        self.train_run = None  # several training runs: none is tagged
+
+    def reset(self, task, obs: np.ndarray) -> None:
+        for m in self.members:
+            m.reset(task, obs)
+        self.task = task
+
+    def action(self, obs: np.ndarray) -> np.ndarray:
+        return np.mean([m.action(obs) for m in self.members], axis=0)
+
+    def act(self, obs: np.ndarray, info: dict) -> Command:
+        return self.task.command_from_action(self.action(obs) * self.scale)
