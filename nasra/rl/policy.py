@@ -145,7 +145,7 @@ class EnsembleController:
         self.name = name
         self.members = [PPOController(name, c, deterministic) for c in checkpoints]
         first = self.members[0]
-        for path, m in zip(checkpoints[1:], self.members[1:]):
+        for path, m in zip(checkpoints[1:], self.members[1:], strict=True):
             if (m.obs_dim, m.trained_with, tuple(m.scale)) != (first.obs_dim, first.trained_with, tuple(first.scale)):
                 raise UserError(f"controller.checkpoints: {path} was trained with other observations, settings or joint speed than {checkpoints[0]}")
         self.scale = first.scale
