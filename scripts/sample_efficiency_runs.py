@@ -108,7 +108,7 @@ def main() -> None:
     fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncol=2, handlelength=4)
     counts = {kind: "/".join(str(n) for n in sorted({r["trials"] for r in rows if r["kind"] == kind})) for kind in ("validation", "test")}
     fig.suptitle(f"lines: {counts['validation']} validation trials (seeds 1 000 000..) per policy snapshot; stars: {counts['test']} seen test trials of the chosen "
-                 "snapshot; dashed: the paper's 94.2 %", fontsize=9)  # fmt: skip
+                 "snapshot; thin black dashes: the paper's 94.2 %", fontsize=9)  # fmt: skip
     fig.savefig(out, dpi=130)
     with open(out.with_suffix(".csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
