@@ -6,8 +6,8 @@
 # Overrides of demos.* (or +demos.*) go to every `nasra demos` call; experiment=, gripper.* and cell.* to every
 # command (the demonstrations, the clones and PPO must see the same hand); controller.hparams.bc_* (how to clone)
 # to every clone and the final nasra train; the others to the final nasra train.
-# replicate=K (K >= 1; default 0) makes an independent repeat: every demonstration seed moves (x0 by K * 10 000, round r by
-# K * 1 000, so no episode is shared with replicate 0 or another K < 10) and the intermediate clones get seed=K.
+# replicate=K (K = 1..99; default 0) makes an independent repeat: every demonstration seed moves (x0 by K * 10 000, round r by
+# K * 1 000, so no episode is shared with replicate 0 or another K) and the intermediate clones get seed=K.
 # With replicate=0 the seeds are those of every pipeline run before 2026-12-20.
 # The shipped ppo_bc*.pt were made under the paper's MDP (before 2026-12-17's defaults) and cloned by the likelihood at a
 # constant lr (before 2026-12-19's bc_loss=mse, bc_lr_schedule=cosine), so to remake them add $OLD_BC:
@@ -21,8 +21,8 @@ set -euo pipefail
 name=${1:?usage: bash scripts/bc_pipeline.sh <out name> [overrides...]}; shift
 demos_args=(); train_args=(); common=(); clone_args=(); rep=0
 for a in "$@"; do
-  if [[ $a =~ ^replicate=([0-9])$ ]]; then rep=${BASH_REMATCH[1]}
-  elif [[ $a =~ ^replicate= ]]; then echo "bc_pipeline.sh: replicate must be one digit 0-9, got '${a#replicate=}'" >&2; exit 2
+  if [[ $a =~ ^replicate=([0-9]{1,2})$ ]]; then rep=$((10#${BASH_REMATCH[1]}))
+  elif [[ $a =~ ^replicate= ]]; then echo "bc_pipeline.sh: replicate must be a number 0-99, got '${a#replicate=}'" >&2; exit 2
   elif [[ $a =~ ^\+?demos\. ]]; then demos_args+=("$a")
   elif [[ $a =~ ^(experiment=|gripper\.|cell\.) ]]; then common+=("$a")
   elif [[ $a =~ ^controller\.hparams\.bc_ ]]; then clone_args+=("$a")

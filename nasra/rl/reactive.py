@@ -27,7 +27,7 @@ import numpy as np
 from nasra import names
 from nasra.control.ik import ArmKinematics, contact_closure, dls, orientation_error, tool_down, tool_yaw
 from nasra.rl.demos import ActionSpaceExpert
-from nasra.sim.gripper import grasp_tcp_z
+from nasra.sim.gripper import GRASP_FRAC, grasp_tcp_z
 from nasra.task.assembly import AssemblyTask
 
 
@@ -47,6 +47,9 @@ class ReactiveParams:
     abort_tol: float = 0.015  # TCP farther than this from the grasp pose while closing: give up, open, m
     in_hand_tol: float = 0.015  # part within this of where the closed hand holds it: in hand, m
     release_depth: float = 0.012  # part base within this above the seat (and aligned): open, it drops in, m
+    release_tip_clearance: float | None = None  # None: release_depth for every part. A height c: release no lower than where the
+    # closed tips (GRASP_FRAC of the part height above its base) are c above the seat, i.e. at max(release_depth,
+    # c - GRASP_FRAC * height): a thin gear is let go higher, so the opening fingers clear the fixture, m
     release_lateral: float = 0.003  # part base within this of the seat axis to release, m
     insert_overshoot: float = 0.002  # command the part this far below the seat while inserting, m
     touch_n: float = 0.3  # a finger touches when its segments' sensors sum above this, N
@@ -88,6 +91,12 @@ class ReactiveExpert(ActionSpaceExpert):
             self._holds[key] = min(1.0, touch + self.p.hold_squeeze)
         return self._holds[key]
 
+    def release_depth(self, height: float) -> float:
+        """Part base above the seat at which the hand opens, for a part of this observed height."""
+        if self.p.release_tip_clearance is None:
+            return self.p.release_depth
+        return max(self.p.release_depth, self.p.release_tip_clearance - GRASP_FRAC * height)
+
     def fingers_on(self, obs: np.ndarray) -> int:
         touch = obs[self.s["tactile"]].reshape(names.N_FINGERS, self.n_seg).sum(1)
         return int((touch > self.p.touch_n).sum())
@@ -111,8 +120,9 @@ class ReactiveExpert(ActionSpaceExpert):
         in_hand = np.linalg.norm(part[:2] - tcp[:2]) < p.in_hand_tol and -p.in_hand_tol < tcp[2] - part[2] - hold_dz < 2 * p.in_hand_tol
         to_seat = seat[:2] - part[:2]
         seat_dist = float(np.linalg.norm(to_seat))
-        at_seat = seat_dist < p.release_lateral and part[2] - seat[2] < p.release_depth
-        near_seat = seat_dist < 2 * p.release_lateral + 0.004 and part[2] - seat[2] < p.release_depth + 0.01
+        depth = self.release_depth(height)
+        at_seat = seat_dist < p.release_lateral and part[2] - seat[2] < depth
+        near_seat = seat_dist < 2 * p.release_lateral + 0.004 and part[2] - seat[2] < depth + 0.01
         closed, opened = c >= hold - (1.0 - p.closed_alpha), c < p.open_alpha
         holding = closed and (self.fingers_on(obs) >= 1 or in_hand)
         if (at_seat and closed) or (near_seat and not closed and seat_dist < 0.02):  # release in place, then retreat
