@@ -84,6 +84,20 @@ def test_reactive_expert_released_higher_keeps_its_fingers_off_the_fixture(cfg_f
         _expert(cfg_factory, "+demos.reactive.bogus=1")
 
 
+def test_release_tip_clearance_lets_a_thin_gear_go_higher_and_a_housing_at_its_usual_depth(cfg_factory):
+    """release_tip_clearance=0.04 releases a part where its closed tips (half its height above its base) are 40 mm
+    above the seat: the 20 mm gear at 30 mm, where its fingers clear the fixture (as above), the 40 mm housing at
+    20 mm. Released at 30 mm like the gear, this housing does not seat."""
+    task, ex = _expert(cfg_factory, "+demos.reactive.release_tip_clearance=0.04")
+    assert ex.release_depth(0.02) == pytest.approx(0.03) and ex.release_depth(0.04) == pytest.approx(0.02)
+    for seed in (2_000_006, 2_000_010):
+        rec = run_episode(task, ex, seed)
+        assert rec["part"] == "gear" and rec["success"] and rec["peak_impact_force_n"] < 1.0, (seed, rec["peak_impact_force_n"])
+    rec = run_episode(task, ex, 2_000_052)
+    assert rec["part"] == "housing" and rec["success"]
+    assert not run_episode(*_expert(cfg_factory, "+demos.reactive.release_depth=0.03"), 2_000_052)["success"]
+
+
 def test_reactive_expert_holding_at_its_touch_closure_plus_a_squeeze_keeps_its_tips_off_the_pin(cfg_factory):
     """hold_squeeze=0.5: the hand holds at the closure where its rest shape first reaches the part plus 0.5 (about
     0.8 for a gear; a shaft, thin, at 1), so the tips stay apart around the gear's pin. The same gears are seated
