@@ -21,7 +21,8 @@ OBJECT_SETS = ("seen", "unseen")
 LABELS = {"pid_rigid": "PID-Rigid", "impedance_soft": "Impedance-Soft", "ppo": "NASRA", "ppo_in_hand": "PPO + in-hand starts (extra)", "bc_dagger": "BC + DAgger (extra)",
           "ppo_bc": "PPO + BC init (extra)", "ppo_bc_w2c": "PPO + BC init, w2 = 1e-3 (extra)",
           "ppo_bc_w2s_floor": "PPO + BC init, squeeze demos, TCP floor (extra)",
-          "bc_dagger_mse": "BC + DAgger, mode-MSE clones, squeeze demos, TCP floor (extra)", "sac": "SAC (extra)"}  # fmt: skip
+          "bc_dagger_mse": "BC + DAgger, mode-MSE clones, squeeze demos, TCP floor (extra)",
+          "bc_w2t": "BC + DAgger, mode-MSE clones, gears released higher, TCP floor (extra)", "sac": "SAC (extra)"}  # fmt: skip
 REWARD_METRIC, SUCCESS_METRIC = "train/episode_reward", "train/success_rate"
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates reports/sample_efficiency_issue8.png (+ .csv): the series of sessions 19-23, whose run dirs went with that
 # machine, read back from their committed points (reports/sample_efficiency_issue8_s19-23.csv, as measured then), and the
-# runs of sessions 24-26 from this machine's runs/ (validation file of scripts/validate_snapshots.sh and the test eval
+# runs of sessions 24-27 from this machine's runs/ (validation file of scripts/validate_snapshots.sh and the test eval
 # dir of the chosen snapshot). Run from the repository root with the package installed.
 set -euo pipefail
 # demo=<env steps>:<s> of a bc_pipeline.sh run: every step of its five demonstration sets (demos.json) and the wall time
@@ -20,4 +20,7 @@ python scripts/sample_efficiency_runs.py reports/sample_efficiency_issue8.png \
  "PPO + BC init, mode-MSE clones, seed 6 (session 25, timed alone, star: the clone at 0 PPO frames);runs/train/w2m;runs/s25/w2m_val.txt;$(demo w2m);star=0:runs/eval/w2m_test" \
  "mode-MSE clones, PPO lr 5e-6, replicate 1, seed 11 (session 26, alone, star: the validation-chosen clone at 0 frames);runs/train/w2f1;runs/s26/w2f1_val.txt;$(demo w2f1);star=0:runs/eval/w2f1_test" \
  "mode-MSE clones, PPO lr 5e-6, replicate 2, seed 12 (session 26, alone, star: the validation-chosen clone at 0 frames);runs/train/w2f2;runs/s26/w2f2_val.txt;$(demo w2f2);star=0:runs/eval/w2f2_test" \
- "mode-MSE clones, PPO lr 5e-6, replicate 3, seed 13 (session 26, alone, star: the validation-chosen clone at 0 frames);runs/train/w2f3;runs/s26/w2f3_val.txt;$(demo w2f3);star=0:runs/eval/w2f3_test"
+ "mode-MSE clones, PPO lr 5e-6, replicate 3, seed 13 (session 26, alone, star: the validation-chosen clone at 0 frames);runs/train/w2f3;runs/s26/w2f3_val.txt;$(demo w2f3);star=0:runs/eval/w2f3_test" \
+ "mode-MSE clones, gears released higher, no PPO, replicate 11, seed 21 (session 27, star: its test);runs/train/w2t11;runs/s27/w2t11_val.txt;$(demo w2t11);star=0:runs/eval/w2t11_test" \
+ "mode-MSE clones, gears released higher, no PPO, replicate 12, seed 22 (session 27, star: its test);runs/train/w2t12;runs/s27/w2t12_val.txt;$(demo w2t12);star=0:runs/eval/w2t12_test" \
+ "mode-MSE clones, gears released higher, no PPO, replicate 13, seed 23 (session 27, star: its test);runs/train/w2t13;runs/s27/w2t13_val.txt;$(demo w2t13);star=0:runs/eval/w2t13_test"

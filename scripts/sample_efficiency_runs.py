@@ -109,7 +109,7 @@ def main() -> None:
     counts = {kind: "/".join(str(n) for n in sorted({r["trials"] for r in rows if r["kind"] == kind})) for kind in ("validation", "test")}
     fig.suptitle(f"lines: {counts['validation']} validation trials (seeds 1 000 000..) per policy snapshot; stars: {counts['test']} seen test trials of the chosen "
                  "snapshot; thin black dashes: the paper's 94.2 %", fontsize=9)  # fmt: skip
-    fig.savefig(out, dpi=130)
+    fig.savefig(out, dpi=130, bbox_inches="tight")  # a long legend row is not clipped
     with open(out.with_suffix(".csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()

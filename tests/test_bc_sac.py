@@ -357,6 +357,20 @@ def test_the_tcp_floor_keeps_the_squeeze_policy_s_finger_tips_off_the_table_at_a
     assert peaks[False] > 10.0 and peaks[True] == 0.0, peaks
 
 
+def test_the_clone_of_the_demonstrator_that_releases_gears_higher_keeps_its_fingers_off_the_fixture(cfg_factory):
+    """Test trials 239 and 331 (gears): reports/policy/bc_dagger_mse.pt seats both with a finger striking the fixture
+    as the hand opens (24-25 N, session 25); reports/policy/bc_w2t.pt, cloned from the demonstrator with
+    release_tip_clearance=0.04, seats both touching nothing but the part."""
+    task = AssemblyTask(cfg_factory("eval", ["experiment=paper_mdp", "cell.tcp_floor=true"]))
+    for seed in (239, 331):
+        peaks = {}
+        for name in ("bc_dagger_mse", "bc_w2t"):
+            rec = run_episode(task, PPOController(checkpoint=f"reports/policy/{name}.pt"), seed)
+            assert rec["part"] == "gear" and rec["success"], (seed, name)
+            peaks[name] = rec["peak_impact_force_n"]
+        assert peaks["bc_dagger_mse"] > 10.0 and peaks["bc_w2t"] == 0.0, (seed, peaks)
+
+
 def test_ensemble_acts_with_the_mean_of_its_members_and_refuses_a_mismatched_member(cfg_factory):
     """controller=bc_ensemble: each member normalizes the observation itself, the ensemble returns the mean action;
     members trained under other settings (response_s, action filter, observation size) are refused in one line."""
