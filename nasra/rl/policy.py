@@ -135,14 +135,13 @@ class PPOController:
 class EnsembleController:
     """`controller=bc_ensemble`: the mean of several policies' actions, each after its own observation normalization
     (e.g. the final clones of independent `scripts/bc_pipeline.sh` replicates). One clone's rare deviation from its
-    demonstrator is outvoted where the others do not share it. Without checkpoints: reports/policy/<name>_member*.pt."""
+    demonstrator is outvoted where the others do not share it."""
 
     def __init__(self, name: str = "bc_ensemble", checkpoints: list[str] | None = None, deterministic: bool = True):
         from nasra.cli import UserError
 
-        checkpoints = list(checkpoints or [str(f) for f in sorted(SHIPPED.parent.glob(f"{name}_member*.pt"))])  # shipped: <name>_member<i>.pt
-        if len(checkpoints) < 2:
-            raise UserError(f"controller.checkpoints: an ensemble needs two or more policies (e.g. controller.checkpoints=[a.pt,b.pt]); none shipped as reports/policy/{name}_member*.pt")
+        if not checkpoints or len(checkpoints) < 2:
+            raise UserError("controller.checkpoints: an ensemble needs two or more policies, e.g. controller.checkpoints=[a.pt,b.pt]")
         self.name = name
         self.members = [PPOController(name, c, deterministic) for c in checkpoints]
         first = self.members[0]

@@ -2,5 +2,5 @@
 # scripts/bc_pipeline.sh replicates: `nasra eval controller=bc_ensemble controller.checkpoints=[a.pt,b.pt,c.pt]`.
 _target_: nasra.rl.policy.EnsembleController
 name: bc_ensemble
-checkpoints: []        # two or more policy files, training run dirs or MLflow run ids (as ppo's controller.checkpoint); []: reports/policy/<name>_member*.pt
+checkpoints: []        # two or more policy files, training run dirs or MLflow run ids (as ppo's controller.checkpoint)
 deterministic: true    # every member acts with its distribution's mode
