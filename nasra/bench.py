@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib.util
 import time
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -189,19 +190,18 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             how = f"ParallelEnv of {workers} processes x {b.num_envs // workers} envs, {threads} thread each" if workers > 1 else (
                 "1 thread" if threads == 1 else f"{threads} threads, " + ("jobs shared (the default)" if balanced else "a fixed half of the envs each"))
             print(f"batched TorchRL env, {b.num_envs} envs, {how}, random actions: {rate:.0f} frames/s")
-    ours = None
+    ours = None  # (frames/s, that as a fraction of the env rate measured around it)
     if "train" in b.sections:
-        ours = 0.0
         for workers in (1, 2):
-            rate = train_rate(cfg, b.num_envs, b.frames, run_dir, workers)
+            rate, env_rate = bracketed(cfg, b, partial(train_rate, cfg, b.num_envs, b.frames, run_dir, workers))
             how = "2 env threads" if workers == 1 else f"env_workers={workers} (ParallelEnv, 1 thread each)"
-            print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s")
-            ours = max(ours, rate)
+            print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s{share(rate, env_rate)}")
+            ours = max(ours or (0.0, 0.0), (rate, rate / env_rate))
     if "sb3" in b.sections:
         for vec in ("dummy", "subproc"):
-            rate = sb3_rate(cfg, b.num_envs, b.frames, vec)
-            ratio = f"  (nasra / SB3 = {ours / rate:.2f}x)" if ours else ""
-            print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs: {rate:.0f} frames/s{ratio}")
+            rate, env_rate = bracketed(cfg, b, partial(sb3_rate, cfg, b.num_envs, b.frames, vec))
+            ratio = f"; nasra / SB3 = {ours[0] / rate:.2f}x, {ours[1] / (rate / env_rate):.2f}x as fractions of the env rate" if ours else ""
+            print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs: {rate:.0f} frames/s{share(rate, env_rate)}{ratio}")
     if "latency" in b.sections:
         ms = policy_latency_ms(cfg)
         print(f"PPO action latency (state perception): {ms:.2f} ms median = {1e3 / ms:.0f} Hz (paper: 25 Hz)")
@@ -210,6 +210,20 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
 
         print_latency(cfg)
     return 0
+
+
+def bracketed(cfg: NasraConfig, b, measure) -> tuple[float, float]:
+    """measure() -> frames/s, with the batched env's random-action rate (2 threads, the default) measured just
+    before and just after it: (rate, mean of the two env rates). On a shared host the speed drifts by up to 2x
+    over minutes (reports/README.md session 28), so a throughput is compared with the env rate beside it, not
+    with one measured sections earlier."""
+    before = batched_env_rate(cfg, b.num_envs, 2, b.env_steps)
+    rate = measure()
+    return rate, 0.5 * (before + batched_env_rate(cfg, b.num_envs, 2, b.env_steps))
+
+
+def share(rate: float, env_rate: float) -> str:
+    return f" = {100 * rate / env_rate:.0f} % of the batched env's {env_rate:.0f} frames/s measured around it"
 
 
 def physics_table(cfg: NasraConfig) -> None:

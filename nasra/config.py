@@ -296,6 +296,7 @@ class PPOConfig(TrainConfig):
     critic_coeff: float = 0.5
     desired_kl: float | None = None  # None: constant lr (the paper); a KL: lr adapted per epoch toward it (rsl_rl's schedule)
     bc_anchor: float = 0.0  # init=bc: weight of the demonstrations' NLL added to every minibatch's PPO loss (0: none)
+    fixed_log_std: float | None = None  # warm starts: the actor's log std (before tanh) set to this and frozen, so PPO moves only the mode
 
 
 @dataclass
@@ -433,6 +434,8 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
         _check(hp.desired_kl is None or hp.desired_kl > 0, "controller.hparams.desired_kl", f"a KL target > 0 or null, got {hp.desired_kl}")
         _check(hp.bc_anchor >= 0, "controller.hparams.bc_anchor", f"must be >= 0, got {hp.bc_anchor}")
         _check(hp.bc_anchor == 0 or hp.init == "bc", "controller.hparams.bc_anchor", f"anchors to the cloned demonstrations: needs init=bc, got init={hp.init}")
+        _check(hp.fixed_log_std is None or hp.init != "scratch", "controller.hparams.fixed_log_std",
+               "fixes the exploration of a warm-started actor: needs init=bc or init=policy")  # fmt: skip
     else:
         _check(0 < hp.tau <= 1, "controller.hparams.tau", "must lie in (0, 1]")
     _check(hp.lr > 0, "controller.hparams.lr", "must be > 0")

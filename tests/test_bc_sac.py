@@ -18,7 +18,7 @@ from nasra.control.baselines import RandomPolicy
 from nasra.rl import checkpoint
 from nasra.rl.bc import clone, demo_nll, labels
 from nasra.rl.demos import load_demos, make_expert, rollout
-from nasra.rl.models import make_actor
+from nasra.rl.models import fix_log_std, make_actor
 from nasra.rl.policy import PPOController
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
@@ -239,6 +239,30 @@ def test_the_bc_anchor_keeps_a_fine_tuned_clone_on_its_demonstrations():
             after[coeff] = float(demo_nll(policy, obs, a)[0])
     assert after[0.0] > cloned + 0.3, (cloned, after)  # noise-driven PPO drifts off the demonstrations
     assert after[1.0] < cloned, (cloned, after)  # the anchored run does not
+
+
+def test_a_fixed_log_std_stays_where_it_was_set_while_ppo_moves_the_mode():
+    """fixed_log_std: PPO steps (with the entropy bonus, which would widen a free scale) change the loc head,
+    not the frozen scale; and the actor samples with that scale (pre-tanh spread of the joint entries)."""
+    torch.manual_seed(0)
+    actor = make_actor(60, 7, [64, 64], -0.5)
+    fix_log_std(actor, -3.0)
+    obs = TensorDict(observation=torch.randn(4096, 60), batch_size=[4096])
+    with torch.no_grad():
+        mode_before = actor.get_dist(obs).deterministic_sample.clone()
+    learner = PPOLearner(PPOConfig(lr=1e-3, epochs=3, minibatch_size=256, entropy_coeff=1.0), actor, 60, obs[:2])
+    for _ in range(5):
+        learner.update(_ppo_batch(actor, 1024))
+    (scale,) = [p for n, p in actor.named_parameters() if n.endswith("state_independent_scale")]
+    assert torch.equal(scale, torch.full_like(scale, -3.0))
+    with torch.no_grad():
+        dist = actor.get_dist(obs)
+        moved = (dist.deterministic_sample - mode_before).abs().mean()
+        with set_exploration_type(ExplorationType.RANDOM):
+            a = actor(obs.clone())["action"][:, :6]
+    assert moved > 1e-3, moved
+    spread = (torch.atanh(a.clamp(-0.999999, 0.999999)) - dist.base_dist.base_dist.loc[:, :6]).std()
+    assert abs(float(spread) - np.exp(-3.0)) < 0.005, spread
 
 
 def _cli(tmp: Path, *args: str) -> None:

@@ -97,6 +97,16 @@ def set_initial_alpha(actor: ProbabilisticActor, act_dim: int, alpha: float) -> 
         head.bias[6:act_dim] = math.atanh(2.0 * alpha - 1.0)  # TanhNormal on [0, 1]: mode = (tanh(loc) + 1) / 2
 
 
+def fix_log_std(actor: ProbabilisticActor, log_std: float) -> None:
+    """Set PPO's state-independent log scale (before tanh) to log_std in every dimension and freeze it: the
+    fine-tuning of a clone then samples near the mode it is evaluated with and moves only the mode (the clone's
+    own fitted scale samples a policy that seats far less than its mode, reports/README.md sessions 25, 28)."""
+    (scale,) = [m for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    with torch.no_grad():
+        scale.state_independent_scale.fill_(log_std)
+    scale.state_independent_scale.requires_grad_(False)
+
+
 def make_critic(obs_dim: int, hidden: list[int], latent: tuple[int, ...] | None = None) -> ValueOperator:
     net = _mlp(obs_dim, latent, out_features=1, num_cells=list(hidden), activation_class=nn.Tanh)
     return ValueOperator(net, in_keys=["observation"])

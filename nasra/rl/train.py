@@ -22,7 +22,7 @@ from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, train_h
 from nasra.envs.torchrl_env import BatchedAssemblyEnv
 from nasra.perception import latent_shape
 from nasra.rl import checkpoint
-from nasra.rl.models import make_actor, set_initial_alpha
+from nasra.rl.models import fix_log_std, make_actor, set_initial_alpha
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
 from nasra.task.assembly import action_dim, obs_layout
@@ -177,6 +177,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if hp.init == "policy" and resume_state is None:
         start_from_policy(actor, env, cfg, hp)
     warm = hp.init != "scratch"
+    if isinstance(hp, PPOConfig) and hp.fixed_log_std is not None:
+        fix_log_std(actor, hp.fixed_log_std)  # after the warm start and after a resume (requires_grad is not saved)
     if warm and (vn := vecnorm_of(env)) is not None:
         vn.freeze()  # the warm-started actor's input scaling stays fixed (also after a resume)
     if isinstance(hp, PPOConfig) and hp.bc_anchor > 0:
