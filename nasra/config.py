@@ -212,7 +212,7 @@ class ReportConfig:
 
     out_dir: str = "reports"  # the files land here, all together, once every one is made
     controllers: list[str] = field(default_factory=lambda: ["pid_rigid", "impedance_soft", "ppo"])  # Table 1 rows, in order
-    extras: list[str] = field(default_factory=lambda: ["ppo_in_hand", "bc_dagger", "ppo_bc", "ppo_bc_w2c", "ppo_bc_w2s_floor", "bc_dagger_mse", "bc_w2t", "sac"])  # extra, labelled rows: shown when an eval exists
+    extras: list[str] = field(default_factory=lambda: ["ppo_in_hand", "bc_dagger", "ppo_bc", "ppo_bc_w2c", "ppo_bc_w2s_floor", "bc_dagger_mse", "bc_w2t", "ppo_bc_w2t_fls4", "sac"])  # extra, labelled rows: shown when an eval exists
     # explicit eval runs, object set -> controller -> MLflow run id; null: the latest FINISHED eval by start time
     eval_runs: dict[str, dict[str, str | None]] = field(
         default_factory=lambda: {objs: {"pid_rigid": None, "impedance_soft": None, "ppo": None} for objs in ("seen", "unseen")}

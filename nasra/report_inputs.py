@@ -22,7 +22,8 @@ LABELS = {"pid_rigid": "PID-Rigid", "impedance_soft": "Impedance-Soft", "ppo": "
           "ppo_bc": "PPO + BC init (extra)", "ppo_bc_w2c": "PPO + BC init, w2 = 1e-3 (extra)",
           "ppo_bc_w2s_floor": "PPO + BC init, squeeze demos, TCP floor (extra)",
           "bc_dagger_mse": "BC + DAgger, mode-MSE clones, squeeze demos, TCP floor (extra)",
-          "bc_w2t": "BC + DAgger, mode-MSE clones, gears released higher, TCP floor (extra)", "sac": "SAC (extra)"}  # fmt: skip
+          "bc_w2t": "BC + DAgger, mode-MSE clones, gears released higher, TCP floor (extra)",
+          "ppo_bc_w2t_fls4": "PPO + BC init, bc_w2t clones fine-tuned by PPO at a fixed exploration scale, TCP floor (extra)", "sac": "SAC (extra)"}  # fmt: skip
 REWARD_METRIC, SUCCESS_METRIC = "train/episode_reward", "train/success_rate"
 
 

@@ -6,11 +6,12 @@
 set -euo pipefail
 # demo=<env steps>:<s> of a bc_pipeline.sh run: every step of its five demonstration sets (demos.json) and the wall time
 # of its demonstration and clone stages (runs/train/<name>_times.txt), both as the pipeline wrote them
-demo() { python - "$1" <<'PY'
+# demo <name> all: the same steps and the whole pipeline's time (its final clone too), for a fine-tune started from that clone
+demo() { python - "$@" <<'PY'
 import json, sys
-n = sys.argv[1]
+n, stages = sys.argv[1], ("demos_", "clone_", "ppo_bc") if sys.argv[2:] == ["all"] else ("demos_", "clone_")
 steps = sum(json.load(open(f"runs/demos/{n}_x{r}/demos.json"))["env_steps"] for r in range(5))
-secs = sum(int(t) for s, t in (line.split() for line in open(f"runs/train/{n}_times.txt")) if s.startswith(("demos_", "clone_")))
+secs = sum(int(t) for s, t in (line.split() for line in open(f"runs/train/{n}_times.txt")) if s.startswith(stages))
 print(f"demo={steps}:{secs}")
 PY
 }
@@ -23,4 +24,21 @@ python scripts/sample_efficiency_runs.py reports/sample_efficiency_issue8.png \
  "mode-MSE clones, PPO lr 5e-6, replicate 3, seed 13 (session 26, alone, star: the validation-chosen clone at 0 frames);runs/train/w2f3;runs/s26/w2f3_val.txt;$(demo w2f3);star=0:runs/eval/w2f3_test" \
  "mode-MSE clones, gears released higher, no PPO, replicate 11, seed 21 (session 27, star: its test);runs/train/w2t11;runs/s27/w2t11_val.txt;$(demo w2t11);star=0:runs/eval/w2t11_test" \
  "mode-MSE clones, gears released higher, no PPO, replicate 12, seed 22 (session 27, star: its test);runs/train/w2t12;runs/s27/w2t12_val.txt;$(demo w2t12);star=0:runs/eval/w2t12_test" \
- "mode-MSE clones, gears released higher, no PPO, replicate 13, seed 23 (session 27, star: its test);runs/train/w2t13;runs/s27/w2t13_val.txt;$(demo w2t13);star=0:runs/eval/w2t13_test"
+ "mode-MSE clones, gears released higher, no PPO, replicate 13, seed 23 (session 27, star: its test);runs/train/w2t13;runs/s27/w2t13_val.txt;$(demo w2t13);star=0:runs/eval/w2t13_test" \
+ "the same clones fine-tuned by PPO, fixed log std -3, replicate 11 (session 28, alone, star: its test at 204 800);runs/train/w2t11_fls;runs/s28/w2t11_fls_val.txt;$(demo w2t11 all);star=204800:runs/eval/w2t11_fls_test" \
+ "the same, replicate 12;runs/train/w2t12_fls;runs/s28/w2t12_fls_val.txt;$(demo w2t12 all);star=204800:runs/eval/w2t12_fls_test" \
+ "the same clones fine-tuned by PPO, fixed log std -4, replicate 11 (session 28, alone, star: its test at 204 800);runs/train/w2t11_fls4;runs/s28/w2t11_fls4_val.txt;$(demo w2t11 all);star=204800:runs/eval/w2t11_fls4_test" \
+ "the same, fixed log std -4, replicate 12;runs/train/w2t12_fls4;runs/s28/w2t12_fls4_val.txt;$(demo w2t12 all);star=204800:runs/eval/w2t12_fls4_test" \
+ "the same, fixed log std -4, replicate 13;runs/train/w2t13_fls4;runs/s28/w2t13_fls4_val.txt;$(demo w2t13 all);star=204800:runs/eval/w2t13_fls4_test" \
+ "the same, fixed log std -4, replicate 14;runs/train/w2t14_fls4;runs/s28/w2t14_fls4_val.txt;$(demo w2t14 all);star=204800:runs/eval/w2t14_fls4_test" \
+ "the same, fixed log std -4, replicate 15;runs/train/w2t15_fls4;runs/s28/w2t15_fls4_val.txt;$(demo w2t15 all);star=204800:runs/eval/w2t15_fls4_test" \
+ "the same, fixed log std -4, replicate 16;runs/train/w2t16_fls4;runs/s28/w2t16_fls4_val.txt;$(demo w2t16 all);star=204800:runs/eval/w2t16_fls4_test"
+# the session-28 fine-tunes alone, zoomed: each replicate's clone (0 PPO frames) and its fixed-scale PPO snapshots
+fls=()
+for k in 11 12; do
+  fls+=("clone then PPO, fixed log std -3, replicate $k (session 28);runs/train/w2t${k}_fls;runs/s28/w2t${k}_fls_val.txt;$(demo w2t$k all);star=204800:runs/eval/w2t${k}_fls_test")
+done
+for k in 11 12 13 14 15 16; do
+  fls+=("clone then PPO, fixed log std -4, replicate $k (session 28);runs/train/w2t${k}_fls4;runs/s28/w2t${k}_fls4_val.txt;$(demo w2t$k all);star=204800:runs/eval/w2t${k}_fls4_test")
+done
+python scripts/sample_efficiency_runs.py reports/sample_efficiency_fixed_scale.png ymin=80 "${fls[@]}"

@@ -1,7 +1,7 @@
 """Success of several training runs' policy snapshots against environment steps and wall time, in one figure,
 with a CSV of every point drawn (the figure's data, to commit beside it).
 
-    python scripts/sample_efficiency_runs.py <out.png> <series> [<series> ...]
+    python scripts/sample_efficiency_runs.py <out.png> [ymin=<%>] <series> [<series> ...]
     series: "<label>;<run dir>;<validation file>[;demo=<env steps>:<wall s>][;star=<frames>:<eval run dir>]"
             or "csv=<file>[;<label>...]": series of an earlier figure's CSV (all, or those labels), drawn as they were
             measured, for runs whose dirs are gone (the CSV is that figure's committed data)
@@ -87,7 +87,9 @@ def main() -> None:
     out = Path(sys.argv[1])
     fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True, constrained_layout=True)
     rows = []
-    series = [s for spec in sys.argv[2:] for s in (csv_series(spec) if spec.startswith("csv=") else [series_points(spec)])]
+    specs = [a for a in sys.argv[2:] if not a.startswith("ymin=")]
+    ymin = float(next((a[5:] for a in sys.argv[2:] if a.startswith("ymin=")), -2))  # ymin=<%>: zoom on the top of the axis
+    series = [s for spec in specs for s in (csv_series(spec) if spec.startswith("csv=") else [series_points(spec)])]
     for i, (label, points, star) in enumerate(series):
         rows += points + ([star] if star else [])
         color, ls = f"C{i % 10}", ("-", "--", ":")[i // 10 % 3]  # past ten series the colours repeat with another line style
@@ -99,7 +101,7 @@ def main() -> None:
     for ax in axes:
         ax.axhline(94.2, color="k", ls="--", lw=0.8)
         ax.grid(alpha=0.3)
-        ax.set_ylim(-2, 100)  # below 0 so that runs at 0 % stay visible
+        ax.set_ylim(ymin, 100)  # default below 0 so that runs at 0 % stay visible
     axes[0].axvline(1.0, color="r", ls=":", lw=0.8)
     axes[1].axvline(60, color="r", ls=":", lw=0.8)
     axes[0].set_xlabel("environment steps, millions (demonstrations included); dotted: 1 M")

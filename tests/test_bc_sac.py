@@ -395,6 +395,21 @@ def test_the_clone_of_the_demonstrator_that_releases_gears_higher_keeps_its_fing
         assert peaks["bc_dagger_mse"] > 10.0 and peaks["bc_w2t"] == 0.0, (seed, peaks)
 
 
+def test_the_shipped_fine_tuned_clone_explored_at_its_frozen_scale_and_seats_where_the_shipped_clone_times_out(cfg_factory):
+    """reports/policy/ppo_bc_w2t_fls4.pt was fine-tuned by PPO with fixed_log_std=-4.0: its actor's scale is still
+    -4.0 in every dimension. On test trials 66 (housing) and 144 (gear) the shipped clone bc_w2t.pt times out;
+    the fine-tuned policy seats both touching nothing but the part (session 28)."""
+    state = checkpoint.load(Path("reports/policy/ppo_bc_w2t_fls4.pt"))
+    (scale,) = [v for k, v in state["actor"].items() if k.endswith("state_independent_scale")]
+    assert torch.equal(scale, torch.full_like(scale, -4.0))
+    task = AssemblyTask(cfg_factory("eval", ["experiment=paper_mdp", "cell.tcp_floor=true"]))
+    for seed, part in ((66, "housing"), (144, "gear")):
+        clone = run_episode(task, PPOController(checkpoint="reports/policy/bc_w2t.pt"), seed)
+        tuned = run_episode(task, PPOController(checkpoint="reports/policy/ppo_bc_w2t_fls4.pt"), seed)
+        assert clone["part"] == tuned["part"] == part, (seed, clone["part"])
+        assert clone["failure_reason"] == "timeout" and tuned["success"] and tuned["peak_impact_force_n"] == 0.0, (seed, clone, tuned)
+
+
 def test_ensemble_acts_with_the_mean_of_its_members_and_refuses_a_mismatched_member(cfg_factory):
     """controller=bc_ensemble: each member normalizes the observation itself, the ensemble returns the mean action;
     members trained under other settings (response_s, action filter, observation size) are refused in one line."""

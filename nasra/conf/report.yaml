@@ -20,7 +20,7 @@ seed: 0
 report:
   out_dir: reports          # tables and figures land here together, only once every one is made
   controllers: [pid_rigid, impedance_soft, ppo]   # Table 1 rows (ppo = NASRA), in this order
-  extras: [ppo_in_hand, bc_dagger, ppo_bc, ppo_bc_w2c, ppo_bc_w2s_floor, bc_dagger_mse, bc_w2t, sac]   # extra, labelled rows after them, each shown only when it has an eval
+  extras: [ppo_in_hand, bc_dagger, ppo_bc, ppo_bc_w2c, ppo_bc_w2s_floor, bc_dagger_mse, bc_w2t, ppo_bc_w2t_fls4, sac]   # extra, labelled rows after them, each shown only when it has an eval
   eval_runs:                # pin eval runs: report.eval_runs.seen.ppo=<run id>; null: the latest FINISHED eval
     seen: {pid_rigid: null, impedance_soft: null, ppo: null}
     unseen: {pid_rigid: null, impedance_soft: null, ppo: null}
