@@ -15,6 +15,15 @@ secs = sum(int(t) for s, t in (line.split() for line in open(f"runs/train/{n}_ti
 print(f"demo={steps}:{secs}")
 PY
 }
+# session 28's fine-tunes: each replicate's clone (0 PPO frames) and its fixed-scale PPO snapshots; in the issue-8
+# figure, then alone and zoomed
+fls=()
+for k in 11 12; do
+  fls+=("clone then PPO, fixed log std -3, replicate $k (session 28, alone, star: its test at 204 800);runs/train/w2t${k}_fls;runs/s28/w2t${k}_fls_val.txt;$(demo w2t$k all);star=204800:runs/eval/w2t${k}_fls_test")
+done
+for k in 11 12 13 14 15 16; do
+  fls+=("clone then PPO, fixed log std -4, replicate $k (session 28, alone, star: its test at 204 800);runs/train/w2t${k}_fls4;runs/s28/w2t${k}_fls4_val.txt;$(demo w2t$k all);star=204800:runs/eval/w2t${k}_fls4_test")
+done
 python scripts/sample_efficiency_runs.py reports/sample_efficiency_issue8.png \
  "csv=reports/sample_efficiency_issue8_s19-23.csv" \
  "the shipped recipe repeated from a fresh clone, seed 6 (session 24, beside other jobs);runs/train/w2s2;runs/s24/w2s2_val.txt;$(demo w2s2);star=602112:runs/eval/w2s2_rep_test" \
@@ -25,20 +34,5 @@ python scripts/sample_efficiency_runs.py reports/sample_efficiency_issue8.png \
  "mode-MSE clones, gears released higher, no PPO, replicate 11, seed 21 (session 27, star: its test);runs/train/w2t11;runs/s27/w2t11_val.txt;$(demo w2t11);star=0:runs/eval/w2t11_test" \
  "mode-MSE clones, gears released higher, no PPO, replicate 12, seed 22 (session 27, star: its test);runs/train/w2t12;runs/s27/w2t12_val.txt;$(demo w2t12);star=0:runs/eval/w2t12_test" \
  "mode-MSE clones, gears released higher, no PPO, replicate 13, seed 23 (session 27, star: its test);runs/train/w2t13;runs/s27/w2t13_val.txt;$(demo w2t13);star=0:runs/eval/w2t13_test" \
- "the same clones fine-tuned by PPO, fixed log std -3, replicate 11 (session 28, alone, star: its test at 204 800);runs/train/w2t11_fls;runs/s28/w2t11_fls_val.txt;$(demo w2t11 all);star=204800:runs/eval/w2t11_fls_test" \
- "the same, replicate 12;runs/train/w2t12_fls;runs/s28/w2t12_fls_val.txt;$(demo w2t12 all);star=204800:runs/eval/w2t12_fls_test" \
- "the same clones fine-tuned by PPO, fixed log std -4, replicate 11 (session 28, alone, star: its test at 204 800);runs/train/w2t11_fls4;runs/s28/w2t11_fls4_val.txt;$(demo w2t11 all);star=204800:runs/eval/w2t11_fls4_test" \
- "the same, fixed log std -4, replicate 12;runs/train/w2t12_fls4;runs/s28/w2t12_fls4_val.txt;$(demo w2t12 all);star=204800:runs/eval/w2t12_fls4_test" \
- "the same, fixed log std -4, replicate 13;runs/train/w2t13_fls4;runs/s28/w2t13_fls4_val.txt;$(demo w2t13 all);star=204800:runs/eval/w2t13_fls4_test" \
- "the same, fixed log std -4, replicate 14;runs/train/w2t14_fls4;runs/s28/w2t14_fls4_val.txt;$(demo w2t14 all);star=204800:runs/eval/w2t14_fls4_test" \
- "the same, fixed log std -4, replicate 15;runs/train/w2t15_fls4;runs/s28/w2t15_fls4_val.txt;$(demo w2t15 all);star=204800:runs/eval/w2t15_fls4_test" \
- "the same, fixed log std -4, replicate 16;runs/train/w2t16_fls4;runs/s28/w2t16_fls4_val.txt;$(demo w2t16 all);star=204800:runs/eval/w2t16_fls4_test"
-# the session-28 fine-tunes alone, zoomed: each replicate's clone (0 PPO frames) and its fixed-scale PPO snapshots
-fls=()
-for k in 11 12; do
-  fls+=("clone then PPO, fixed log std -3, replicate $k (session 28);runs/train/w2t${k}_fls;runs/s28/w2t${k}_fls_val.txt;$(demo w2t$k all);star=204800:runs/eval/w2t${k}_fls_test")
-done
-for k in 11 12 13 14 15 16; do
-  fls+=("clone then PPO, fixed log std -4, replicate $k (session 28);runs/train/w2t${k}_fls4;runs/s28/w2t${k}_fls4_val.txt;$(demo w2t$k all);star=204800:runs/eval/w2t${k}_fls4_test")
-done
+ "${fls[@]}"
 python scripts/sample_efficiency_runs.py reports/sample_efficiency_fixed_scale.png ymin=80 "${fls[@]}"

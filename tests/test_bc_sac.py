@@ -259,9 +259,9 @@ def test_a_fixed_log_std_stays_where_it_was_set_while_ppo_moves_the_mode():
         dist = actor.get_dist(obs)
         moved = (dist.deterministic_sample - mode_before).abs().mean()
         with set_exploration_type(ExplorationType.RANDOM):
-            a = actor(obs.clone())["action"][:, :6]
+            sampled = actor(obs.clone())  # keeps the distribution's loc beside the action
     assert moved > 1e-3, moved
-    spread = (torch.atanh(a.clamp(-0.999999, 0.999999)) - dist.base_dist.base_dist.loc[:, :6]).std()
+    spread = (torch.atanh(sampled["action"][:, :6].clamp(-0.999999, 0.999999)) - sampled["loc"][:, :6]).std()
     assert abs(float(spread) - np.exp(-3.0)) < 0.005, spread
 
 

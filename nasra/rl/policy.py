@@ -140,7 +140,7 @@ class EnsembleController:
     def __init__(self, name: str = "bc_ensemble", checkpoints: list[str] | None = None, deterministic: bool = True):
         from nasra.cli import UserError
 
-        if not checkpoints or len(checkpoints) < 2:
+        if len(checkpoints or []) < 2:
             raise UserError("controller.checkpoints: an ensemble needs two or more policies, e.g. controller.checkpoints=[a.pt,b.pt]")
         self.name = name
         self.members = [PPOController(name, c, deterministic) for c in checkpoints]
