@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from nasra.config import NasraConfig
+from nasra.steal import StealMeter
 from nasra.task.assembly import AssemblyTask
 
 
@@ -186,22 +187,23 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
         physics_table(cfg)
     if "env" in b.sections:
         for threads, workers, balanced in ((1, 1, True), (2, 1, False), (2, 1, True), (1, 2, True)):
+            meter = StealMeter()
             rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps, workers, balanced)
             how = f"ParallelEnv of {workers} processes x {b.num_envs // workers} envs, {threads} thread each" if workers > 1 else (
                 "1 thread" if threads == 1 else f"{threads} threads, " + ("jobs shared (the default)" if balanced else "a fixed half of the envs each"))
-            print(f"batched TorchRL env, {b.num_envs} envs, {how}, random actions: {rate:.0f} frames/s")
+            print(f"batched TorchRL env, {b.num_envs} envs, {how}, random actions: {rate:.0f} frames/s{steal_note(meter.share())}")
     ours = None  # (frames/s, that as a fraction of the env rate measured around it)
     if "train" in b.sections:
         for workers in (1, 2):
-            rate, env_rate = bracketed(cfg, b, partial(train_rate, cfg, b.num_envs, b.frames, run_dir, workers))
+            rate, env_rate, steal = bracketed(cfg, b, partial(train_rate, cfg, b.num_envs, b.frames, run_dir, workers))
             how = "2 env threads" if workers == 1 else f"env_workers={workers} (ParallelEnv, 1 thread each)"
-            print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s{share(rate, env_rate)}")
+            print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s{share(rate, env_rate)}{steal_note(steal)}")
             ours = max(ours or (0.0, 0.0), (rate, rate / env_rate))
     if "sb3" in b.sections:
         for vec in ("dummy", "subproc"):
-            rate, env_rate = bracketed(cfg, b, partial(sb3_rate, cfg, b.num_envs, b.frames, vec))
+            rate, env_rate, steal = bracketed(cfg, b, partial(sb3_rate, cfg, b.num_envs, b.frames, vec))
             ratio = f"; nasra / SB3 = {ours[0] / rate:.2f}x, {ours[1] / (rate / env_rate):.2f}x as fractions of the env rate" if ours else ""
-            print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs: {rate:.0f} frames/s{share(rate, env_rate)}{ratio}")
+            print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs: {rate:.0f} frames/s{share(rate, env_rate)}{ratio}{steal_note(steal)}")
     if "latency" in b.sections:
         ms = policy_latency_ms(cfg)
         print(f"PPO action latency (state perception): {ms:.2f} ms median = {1e3 / ms:.0f} Hz (paper: 25 Hz)")
@@ -212,14 +214,20 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     return 0
 
 
-def bracketed(cfg: NasraConfig, b, measure) -> tuple[float, float]:
+def bracketed(cfg: NasraConfig, b, measure) -> tuple[float, float, float]:
     """measure() -> frames/s, with the batched env's random-action rate (2 threads, the default) measured just
-    before and just after it: (rate, mean of the two env rates). On a shared host the speed drifts by up to 2x
-    over minutes (reports/README.md session 28), so a throughput is compared with the env rate beside it, not
-    with one measured sections earlier."""
+    before and just after it: (rate, mean of the two env rates, CPU steal during measure()). On a shared host the
+    speed drifts by up to 2x over minutes (reports/README.md sessions 28-29), so a throughput is compared with
+    the env rate beside it, not with one measured sections earlier."""
     before = batched_env_rate(cfg, b.num_envs, 2, b.env_steps)
+    meter = StealMeter()
     rate = measure()
-    return rate, 0.5 * (before + batched_env_rate(cfg, b.num_envs, 2, b.env_steps))
+    steal = meter.share()
+    return rate, 0.5 * (before + batched_env_rate(cfg, b.num_envs, 2, b.env_steps)), steal
+
+
+def steal_note(steal: float) -> str:
+    return f" (CPU steal {steal:.0%})" if np.isfinite(steal) else ""
 
 
 def share(rate: float, env_rate: float) -> str:

@@ -1,5 +1,6 @@
 """Config errors end with one line naming the key and exit code 2; the design card's forms parse."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -91,3 +92,27 @@ def test_bench_latency_runs_under_the_default_mdp():
 
     ms = policy_latency_ms(compose_config("sim", []), calls=5)  # raised "this policy was trained with ..." before
     assert np.isfinite(ms) and ms > 0.0
+
+
+def test_the_steal_meter_counts_the_hypervisors_share_of_the_interval_not_of_the_uptime(monkeypatch):
+    from collections import namedtuple
+
+    import nasra.steal
+
+    times = namedtuple("scputimes", "user nice system idle iowait irq softirq steal guest guest_nice")
+    readings = iter([times(1000, 0, 100, 5000, 0, 0, 0, 900, 50, 0), times(1060, 0, 110, 5010, 0, 0, 0, 920, 80, 0),
+                     times(1060, 0, 110, 5010, 0, 0, 0, 920, 80, 0)])  # fmt: skip
+    monkeypatch.setattr(nasra.steal.psutil, "cpu_times", lambda: next(readings))
+    meter = nasra.steal.StealMeter()
+    assert meter.share() == pytest.approx(20 / 100)  # 60 user + 10 system + 10 idle + 20 steal; guest is inside user
+    assert np.isnan(meter.share())  # no time passed since the last reading
+
+
+def test_importing_nasra_makes_openmp_threads_sleep_at_barriers_unless_the_user_chose_a_policy():
+    """Spinning OpenMP threads made a 2-thread PPO update ~10x slower than 1 thread beside one busy process
+    (scripts/omp_wait_probe.py); libgomp reads the policy when torch loads it, so nasra sets it first."""
+    code = "import os, nasra, torch; print(os.environ['OMP_WAIT_POLICY'])"
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    assert subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout.strip() == "PASSIVE"
+    mine = subprocess.run([sys.executable, "-c", code], env=env | {"OMP_WAIT_POLICY": "ACTIVE"}, capture_output=True, text=True, check=True)
+    assert mine.stdout.strip() == "ACTIVE"

@@ -1,5 +1,6 @@
 """PPO training: smoke run -> checkpoint -> eval, resume, action bounds, and learning an easy variant."""
 
+import sys
 from pathlib import Path
 
 import mlflow
@@ -66,6 +67,8 @@ def test_resume_continues_frames_and_optimizer(tmp_path):
     mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
     hist = mlflow.tracking.MlflowClient().get_metric_history(first["mlflow_run_id"], "frames_per_s")
     assert sorted(m.step for m in hist) == [512, 1024, 1536, 2048]
+    steal = mlflow.tracking.MlflowClient().get_metric_history(first["mlflow_run_id"], "sys/cpu_steal")  # nasra.steal, Linux only
+    assert all(0.0 <= m.value <= 1.0 for m in steal) and (len(steal) == 4 or not sys.platform.startswith("linux"))
 
 
 def test_adaptive_lr_follows_the_kl_and_is_kept_by_the_checkpoint(tmp_path):

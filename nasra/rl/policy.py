@@ -140,7 +140,8 @@ class EnsembleController:
     def __init__(self, name: str = "bc_ensemble", checkpoints: list[str] | None = None, deterministic: bool = True):
         from nasra.cli import UserError
 
-        if len(checkpoints or []) < 2:
+        checkpoints = list(checkpoints or [])
+        if len(checkpoints) < 2:
             raise UserError("controller.checkpoints: an ensemble needs two or more policies, e.g. controller.checkpoints=[a.pt,b.pt]")
         self.name = name
         self.members = [PPOController(name, c, deterministic) for c in checkpoints]

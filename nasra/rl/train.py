@@ -25,6 +25,7 @@ from nasra.rl import checkpoint
 from nasra.rl.models import fix_log_std, make_actor, set_initial_alpha
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
+from nasra.steal import StealMeter
 from nasra.task.assembly import action_dim, obs_layout
 
 DONE_MARKER = "finished"
@@ -240,6 +241,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     next_eval = frames + hp.eval_every_frames
     bar = tqdm(total=hp.total_frames, initial=frames, unit="frame", unit_scale=True, dynamic_ncols=True, desc=f"train {name}")
     t_last = time.perf_counter()
+    steal = StealMeter()
     iteration = 0
     try:
         for data in collector if frames < hp.total_frames else []:
@@ -256,6 +258,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             t_last = time.perf_counter()
             metrics["frames_per_s"] = n / (t_collect + t_update)
             metrics["collect_frames_per_s"] = n / t_collect
+            metrics["sys/cpu_steal"] = steal.share()  # the hypervisor's share of this iteration's CPU time (nasra.steal)
             if frames >= next_eval or frames >= hp.total_frames:
                 metrics |= deterministic_eval(cfg, hp, actor, env)
                 save_snapshot()
@@ -264,7 +267,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             mlflow.log_metrics({k: float(v) for k, v in metrics.items() if np.isfinite(v)}, step=frames)
             bar.update(n)
             bar.set_postfix(reward=f"{metrics.get('train/episode_reward', float('nan')):.1f}",
-                            success=f"{metrics.get('train/success_rate', float('nan')):.0%}", fps=f"{metrics['frames_per_s']:.0f}")  # fmt: skip
+                            success=f"{metrics.get('train/success_rate', float('nan')):.0%}", fps=f"{metrics['frames_per_s']:.0f}",
+                            steal=f"{metrics['sys/cpu_steal']:.0%}")  # fmt: skip
             if frames >= next_ckpt:
                 mlflow.log_artifact(str(save_checkpoint(checkpoint.LAST)), artifact_path="checkpoints")
                 next_ckpt += hp.checkpoint_every_frames
