@@ -5,8 +5,8 @@ import os
 # headless rendering by default (set MUJOCO_GL=glfw for a window, osmesa for software GL); read by mujoco at import
 os.environ.setdefault("MUJOCO_GL", "egl")
 # OpenMP threads sleep at a barrier instead of spinning (read by libgomp when torch is first imported). Spinning
-# costs nothing on idle cores and everything on busy ones: beside one eval, or under the hypervisor's steal, a PPO
-# update on 2 threads took ~40 s instead of ~1 s (reports/README.md, session 29). Import nasra before torch.
+# saves ~0.3 ms a 2-thread minibatch step on idle cores and costs everything on busy ones: beside two evals a
+# 2-thread PPO update took ~46 s instead of ~2 s (reports/README.md, sessions 29-30). Import nasra before torch.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 GL_HELP = "MUJOCO_GL=egl needs the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri; MUJOCO_GL=osmesa needs libosmesa6"
 
