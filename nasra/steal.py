@@ -2,7 +2,7 @@
 
 On a shared VM a throughput means little without it: on 2026-12-20 (reports/README.md, session 29) 40-52 %
 steal for minutes on end cut PPO training from ~1 000 to 100-450 frames/s, updates included, with nothing else
-running. `nasra train` logs it per iteration (sys/cpu_steal) and `nasra bench` prints it beside every figure."""
+running. `nasra train` logs it per iteration (sys/cpu_steal) and `nasra bench` prints it beside each env, training and SB3 rate."""
 
 from __future__ import annotations
 

@@ -109,8 +109,8 @@ def test_the_steal_meter_counts_the_hypervisors_share_of_the_interval_not_of_the
 
 
 def test_importing_nasra_makes_openmp_threads_sleep_at_barriers_unless_the_user_chose_a_policy():
-    """Spinning OpenMP threads made a 2-thread PPO update ~10x slower than 1 thread beside one busy process
-    (scripts/omp_wait_probe.py); libgomp reads the policy when torch loads it, so nasra sets it first."""
+    """Spinning OpenMP threads made a 2-thread PPO minibatch step 2-10x slower than PASSIVE beside two busy
+    processes (scripts/omp_wait_probe.py hogs=2); libgomp reads the policy when torch loads it, so nasra sets it first."""
     code = "import os, nasra, torch; print(os.environ['OMP_WAIT_POLICY'])"
     env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
     assert subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout.strip() == "PASSIVE"
