@@ -93,6 +93,31 @@ def test_step_reward_equals_eq1_of_its_terms():
         assert info["reward_task"] == pytest.approx(-(seat + (0 if info["held"] else grasp)))
 
 
+def test_seat_approach_height_makes_lifting_over_the_pin_pay_where_the_straight_line_charges_it():
+    """A part 3 cm beside the seat axis, 2 cm up (below the 3.5 cm pin's top): lifting it to 4 cm shortens the path
+    via the point 4 cm above the seat and lengthens the straight line; inside the funnel, and with h = 0, the two agree."""
+    seat = np.array([0.5, 0.1, 0.02])
+    low, lifted = seat + [0.03, 0.0, 0.02], seat + [0.03, 0.0, 0.04]
+    path = lambda p, h=0.04: rewards.seat_path_distance(p, seat, h, funnel_radius=0.005)  # noqa: E731
+    assert path(lifted) == pytest.approx(0.07) and path(low) == pytest.approx(np.hypot(0.03, 0.02) + 0.04)
+    assert path(lifted) < path(low) and np.linalg.norm(lifted - seat) > np.linalg.norm(low - seat)
+    for p in (low, lifted, seat + [0.004, 0.0, 0.02]):
+        assert path(p, h=0.0) == pytest.approx(np.linalg.norm(p - seat))
+    assert path(seat + [0.004, 0.0, 0.02]) == pytest.approx(np.hypot(0.004, 0.02))  # inside the funnel: straight down
+
+
+def test_the_task_charges_the_seat_path_under_seat_approach_height():
+    """A held gear's R_task is minus the path over the seat, computed from the true state, at every step."""
+    task = AssemblyTask(compose_config("sim", ["reward.seat_approach_height=0.04", "reward.tilt_length=0", "perturbation=off"]))
+    task.reset(2, in_hand=True)
+    for _ in range(3):
+        info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]
+        part = task.data.xpos[task.ids.part_body]
+        assert info["held"] and np.linalg.norm(part[:2] - task.cell.seat_pos[:2]) > 0.05
+        assert info["reward_task"] == pytest.approx(-rewards.seat_path_distance(part, task.cell.seat_pos, 0.04, 0.005))
+        assert -info["reward_task"] > task.seat_distance() + 1e-4  # far from the seat the path is longer than the line
+
+
 def test_collision_linear_charges_the_step_collision_force_once_per_newton():
     """Press the open hand into the table: on the steps with F_col > 0 the reward with reward.collision_linear=0.1
     is the default's minus 0.1 per N of that step's F_col, and the same otherwise."""

@@ -139,7 +139,7 @@ class AssemblyTask:
         self.mass_vec = np.zeros(m.nv)
         self.jac = np.zeros((6, m.nv))
         self.meter.attach(d)
-        self.seat_at_release = 0.0 if self.reach_only else self.seat_distance()
+        self.seat_at_release = 0.0 if self.reach_only else self.seat_term_distance()
         fingers = self.meter.fingers_on_part() if in_hand else 0
         self.held = self.ever_held = fingers >= 2
         self.grasped = fingers >= self.cfg.reward.grasp_fingers
@@ -249,7 +249,7 @@ class AssemblyTask:
         truncated = not terminated and self.step_count >= self.max_steps
 
         action = cmd.action if cmd.action is not None else self._implied_action(cmd)
-        seat_distance = 0.0 if self.reach_only else self.seat_distance()
+        seat_distance = 0.0 if self.reach_only else self.seat_term_distance()
         unheld_seat = rw.unheld_seat
         carried = self.grasped and not (rw.seat_when_lifted and meter.part_on_table())  # dragging on the table is not carrying
         if unheld_seat != "current" and not carried:  # moving the part without holding it (pushing) earns nothing
@@ -286,10 +286,14 @@ class AssemblyTask:
         base = d.xpos[self.ids.part_body]
         seat = self.cell.seat_pos
         lateral = np.linalg.norm(base[:2] - seat[:2])
-        tol = c.cradle_lateral_tol if self.cell.part.kind in ("cylinder", "sphere") else c.lateral_tol
+        tol = self.lateral_tol()
         depth_ok = abs(base[2] - seat[2]) <= c.depth_tol
         tilt_ok = self.cell.geometry.symmetric or tilt_deg(d.xquat[self.ids.part_body]) <= c.tilt_tol_deg
         return bool(lateral <= tol and depth_ok and tilt_ok)
+
+    def lateral_tol(self) -> float:
+        c = self.cfg.cell
+        return c.cradle_lateral_tol if self.cell.part.kind in ("cylinder", "sphere") else c.lateral_tol
 
     def _update_success(self, t: float) -> bool:
         if self.reach_only:
@@ -328,8 +332,13 @@ class AssemblyTask:
         return float(np.linalg.norm(self.data.site_xpos[self.ids.tcp] - self.grasp_point()))
 
     def seat_distance(self) -> float:
-        """Part base to its seat, m (R_task's second stage)."""
+        """Part base to its seat, m."""
         return float(np.linalg.norm(self.data.xpos[self.ids.part_body] - self.cell.seat_pos))
+
+    def seat_term_distance(self) -> float:
+        """R_task's second stage: seat_distance, or the path over the seat under reward.seat_approach_height."""
+        part = self.data.xpos[self.ids.part_body]
+        return rewards.seat_path_distance(part, self.cell.seat_pos, self.cfg.reward.seat_approach_height, self.lateral_tol())
 
     def external_wrench(self) -> np.ndarray:
         """F_ext at the tool from the arm's actuator efforts (as from motor currents):

@@ -23,6 +23,17 @@ def task_term(
     return -(seat_distance + (grasp_distance if grasp_held or not held else 0.0) + tilt_length * tool_tilt)
 
 
+def seat_path_distance(part: np.ndarray, seat: np.ndarray, approach_height: float, funnel_radius: float) -> float:
+    """Part base to seat, m. approach_height 0: the straight line (the paper). approach_height h > 0
+    (reward.seat_approach_height): outside the funnel (farther than funnel_radius from the seat axis) the
+    distance runs via the point h above the seat, then straight down: over the pin, sleeve or boss rather
+    than through it, so closing on the seat sideways below that height earns less than lifting over it."""
+    if approach_height <= 0.0 or np.linalg.norm(part[:2] - seat[:2]) <= funnel_radius:
+        return float(np.linalg.norm(part - seat))
+    above = seat + np.array([0.0, 0.0, approach_height])
+    return float(np.linalg.norm(part - above)) + approach_height
+
+
 def collision_term(collision_force: float) -> float:
     """||F_col||^2 of the (filtered) collision force over the control step, N^2."""
     return collision_force**2

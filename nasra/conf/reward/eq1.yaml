@@ -8,6 +8,7 @@ collision_linear: 0.0  # not in Eq. 1 (0: off): minus this per N of F_col on eac
 hold_potential: 0.0  # not in Eq. 1 (0: off): potential-based shaping c*(Phi(s')-Phi(s)), Phi = 1 while the part is held; leaves the optimal policy unchanged
 seat_when_lifted: false  # the seat term moves only while the held part is off the table: dragging it along the table earns nothing (needs unheld_seat at_release or no_gain)
 grasp_term: first_stage  # R_task's tool-to-grasp-pose distance: first_stage (until held, the paper) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
+seat_approach_height: 0.0  # m, 0: off (the paper's straight line): outside the seat's lateral tolerance R_task's seat distance runs via the point this high above the seat (lift over the 3.5 cm pin, then down)
 grasp_fingers: 2     # fingers on the part for R_task's hand-over to the seat stage: 2 (a pinch counts) or 3 (only an enveloping grasp: a pinch, or a two-finger push, earns nothing)
 failure: absorbing   # a failure (part off the table): absorbing (R_task charged for the steps left) or end (rewards stop, the paper; with R_task < 0 every step, failing early pays)
 unheld_seat: at_release  # R_task's seat term while the part is not held: at_release (frozen at the last held step), no_gain (the worse of frozen and current: a part that falls away after a release costs; from scratch, seed 0: 0.0 % seen at 122 N mean peak, reports/README.md session 31) or current (the paper; pushing the part counts)
