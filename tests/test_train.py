@@ -71,6 +71,24 @@ def test_resume_continues_frames_and_optimizer(tmp_path):
     assert all(0.0 <= m.value <= 1.0 for m in steal) and (len(steal) == 4 or not sys.platform.startswith("linux"))
 
 
+def test_resume_in_another_mlflow_store_continues_in_a_new_run(tmp_path, capsys):
+    """A checkpoint carried to another machine: its MLflow run is not in that store, so the metrics go to a new
+    run that names the old one, and the frame count and optimizer carry on."""
+    run_dir = train(tmp_path, "r", "controller.hparams.total_frames=1024")
+    first = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
+    other = f"sqlite:///{tmp_path / 'other.db'}"
+    main(["train", "controller=ppo", f"resume={run_dir}", f"hydra.run.dir={tmp_path / 'r2'}", f"logger.tracking_uri={other}",
+          *SMOKE, "controller.hparams.total_frames=2048"])  # fmt: skip
+    assert f"MLflow run {first['mlflow_run_id']} is not in this store" in capsys.readouterr().out
+    second = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
+    assert second["frames"] == 2048 and second["mlflow_run_id"] != first["mlflow_run_id"]
+    mlflow.set_tracking_uri(other)
+    run = mlflow.tracking.MlflowClient().get_run(second["mlflow_run_id"])
+    assert run.data.tags["nasra.resumed_from_mlflow_run"] == first["mlflow_run_id"] and run.data.tags["nasra.resumed_at_frames"] == "1024"
+    hist = mlflow.tracking.MlflowClient().get_metric_history(second["mlflow_run_id"], "frames_per_s")
+    assert sorted(m.step for m in hist) == [1536, 2048]  # only what this leg trained
+
+
 def test_adaptive_lr_follows_the_kl_and_is_kept_by_the_checkpoint(tmp_path):
     assert adapted_lr(3e-4, kl=0.05, desired_kl=0.01) == pytest.approx(2e-4)  # overshoot: smaller steps
     assert adapted_lr(3e-4, kl=0.001, desired_kl=0.01) == pytest.approx(4.5e-4)  # undershoot: larger steps

@@ -123,6 +123,17 @@ def _set_rng_state(state: dict[str, Any]) -> None:
     np.random.set_state((name, key.numpy().astype(np.uint32), pos, has_gauss, cached))
 
 
+def run_in_store(run_id: str) -> bool:
+    from mlflow.exceptions import MlflowException
+    from mlflow.tracking import MlflowClient
+
+    try:
+        MlflowClient().get_run(run_id)
+    except MlflowException:
+        return False
+    return True
+
+
 def make_learner(hp: PPOConfig | SACConfig, actor, env: TransformedEnv, example: TensorDict, obs_dim: int, act_dim: int,
                  latent: tuple[int, ...] | None):  # fmt: skip
     if isinstance(hp, SACConfig):
@@ -221,6 +232,10 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             "nasra.seed": str(cfg.seed), "nasra.objects": cfg.objects.name, "nasra.git_commit": git_commit(),
             "nasra.run_dir": str(run_dir.resolve())}  # fmt: skip
     exp = experiment_id(cfg.logger)
+    if mlflow_run_id and not run_in_store(mlflow_run_id):  # a checkpoint carried to another machine (or store)
+        print(f"resume: MLflow run {mlflow_run_id} is not in this store; its metrics continue in a new run")
+        tags |= {"nasra.resumed_from_mlflow_run": mlflow_run_id, "nasra.resumed_at_frames": str(frames)}
+        mlflow_run_id = None
     run = mlflow.start_run(run_id=mlflow_run_id) if mlflow_run_id else mlflow.start_run(experiment_id=exp, run_name=f"train-{name}-seed{cfg.seed}", tags=tags)
     if mlflow_run_id is None:
         mlflow.log_params({f"hp.{k}": v for k, v in vars(hp).items()} | {"seed": cfg.seed, "objects": cfg.objects.name})
