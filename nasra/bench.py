@@ -16,7 +16,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from nasra.config import NasraConfig
+from nasra.config import NasraConfig, train_hparams
 from nasra.steal import StealMeter
 from nasra.task.assembly import AssemblyTask
 
@@ -125,9 +125,10 @@ def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path, workers:
     return float(np.mean([m.value for m in hist]))
 
 
-def sb3_rate(cfg: NasraConfig, num_envs: int, frames: int, vec: str) -> float:
+def sb3_rate(cfg: NasraConfig, num_envs: int, frames: int, vec: str, hidden: list[int] | None) -> float:
     """Stable-Baselines3 PPO (MlpPolicy) on the same task through the Gymnasium API, same env count,
-    the same batch (num_envs x 128), epochs and minibatch as ours; wall time of learn()."""
+    the same batch (num_envs x 128), epochs and minibatch as ours; wall time of learn(). hidden: the widths of
+    its actor and critic MLPs (ours, for the same work per update); None: SB3's default, 64 x 64."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -137,7 +138,8 @@ def sb3_rate(cfg: NasraConfig, num_envs: int, frames: int, vec: str) -> float:
     cls = DummyVecEnv if vec == "dummy" else SubprocVecEnv
     kwargs = {} if vec == "dummy" else {"start_method": "forkserver"}
     env = make_vec_env(AssemblyEnv, n_envs=num_envs, seed=0, env_kwargs={"cfg": cfg}, vec_env_cls=cls, vec_env_kwargs=kwargs)
-    model = PPO("MlpPolicy", env, n_steps=128, batch_size=512, n_epochs=5, device="cpu", verbose=0, seed=0)
+    policy_kwargs = {"net_arch": {"pi": list(hidden), "vf": list(hidden)}} if hidden is not None else None
+    model = PPO("MlpPolicy", env, n_steps=128, batch_size=512, n_epochs=5, policy_kwargs=policy_kwargs, device="cpu", verbose=0, seed=0)
     t0 = time.perf_counter()
     model.learn(total_timesteps=frames)
     rate = model.num_timesteps / (time.perf_counter() - t0)
@@ -200,10 +202,20 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s{share(rate, env_rate)}{steal_note(steal)}")
             ours = max(ours or (0.0, 0.0), (rate, rate / env_rate))
     if "sb3" in b.sections:
-        for vec in ("dummy", "subproc"):
-            rate, env_rate, steal = bracketed(cfg, b, partial(sb3_rate, cfg, b.num_envs, b.frames, vec))
+        # the peer: our actor and critic widths (the same work per update); then, for reference, SB3's default
+        # 64 x 64 MlpPolicy (before 2026-12-20 the bench compared with that one alone) on the faster vec env
+        from nasra.cli import compose_config
+
+        hidden = list(train_hparams(compose_config("train", ["controller=ppo"])).hidden)  # what train_rate trains
+        rates: dict[str, float] = {}
+        for vec, widths in (("dummy", hidden), ("subproc", hidden), ("", None)):
+            vec = vec or max(rates, key=lambda v: rates[v])
+            rate, env_rate, steal = bracketed(cfg, b, partial(sb3_rate, cfg, b.num_envs, b.frames, vec, widths))
+            if widths is not None:
+                rates[vec] = rate
             ratio = f"; nasra / SB3 = {ours[0] / rate:.2f}x, {ours[1] / (rate / env_rate):.2f}x as fractions of the env rate" if ours else ""
-            print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs: {rate:.0f} frames/s{share(rate, env_rate)}{ratio}{steal_note(steal)}")
+            net = f"MlpPolicy {widths} (ours)" if widths else "MlpPolicy [64, 64] (SB3's default)"
+            print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs, {net}: {rate:.0f} frames/s{share(rate, env_rate)}{ratio}{steal_note(steal)}")
     if "latency" in b.sections:
         ms = policy_latency_ms(cfg)
         print(f"PPO action latency (state perception): {ms:.2f} ms median = {1e3 / ms:.0f} Hz (paper: 25 Hz)")
