@@ -207,15 +207,16 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
         from nasra.cli import compose_config
 
         hidden = list(train_hparams(compose_config("train", ["controller=ppo"])).hidden)  # what train_rate trains
-        rates: dict[str, float] = {}
-        for vec, widths in (("dummy", hidden), ("subproc", hidden), ("", None)):
-            vec = vec or max(rates, key=lambda v: rates[v])
+
+        def peer(vec: str, widths: list[int] | None) -> float:
             rate, env_rate, steal = bracketed(cfg, b, partial(sb3_rate, cfg, b.num_envs, b.frames, vec, widths))
-            if widths is not None:
-                rates[vec] = rate
             ratio = f"; nasra / SB3 = {ours[0] / rate:.2f}x, {ours[1] / (rate / env_rate):.2f}x as fractions of the env rate" if ours else ""
             net = f"MlpPolicy {widths} (ours)" if widths else "MlpPolicy [64, 64] (SB3's default)"
             print(f"Stable-Baselines3 PPO, {vec} vec env, {b.num_envs} envs, {net}: {rate:.0f} frames/s{share(rate, env_rate)}{ratio}{steal_note(steal)}")
+            return rate
+
+        matched = {vec: peer(vec, hidden) for vec in ("dummy", "subproc")}
+        peer(max(matched, key=lambda v: matched[v]), None)
     if "latency" in b.sections:
         ms = policy_latency_ms(cfg)
         print(f"PPO action latency (state perception): {ms:.2f} ms median = {1e3 / ms:.0f} Hz (paper: 25 Hz)")
