@@ -89,15 +89,17 @@ def env_vs_raw(cfg: NasraConfig, steps: int = 250, seed: int = 0, repeats: int =
     }
 
 
-def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int, workers: int = 1, balanced: bool = True) -> float:
-    """Frames/s of the batched TorchRL env under random actions (workers > 1: a ParallelEnv of batched envs;
-    balanced=False: each thread steps a fixed half of the tasks, as before 2026-12-18)."""
+def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int, workers: int = 1, balanced: bool = True,
+                     buffers: bool | None = None) -> float:  # fmt: skip
+    """Frames/s of the batched TorchRL env under random actions (workers > 1: a ParallelEnv of batched envs,
+    exchanging through shared buffers or pipes (`nasra.rl.train.batched_env`); balanced=False: each thread steps a
+    fixed half of the tasks, as before 2026-12-18)."""
     import torch
 
     from nasra.envs.torchrl_env import BatchedAssemblyEnv
     from nasra.rl.train import batched_env
 
-    env = batched_env(cfg, num_envs, threads, workers, seed=0) if balanced else BatchedAssemblyEnv(cfg, num_envs, threads, seed=0, balanced=False)
+    env = batched_env(cfg, num_envs, threads, workers, seed=0, buffers=buffers) if balanced else BatchedAssemblyEnv(cfg, num_envs, threads, seed=0, balanced=False)
     td = env.reset()
     td = env.step_and_maybe_reset(env.rand_action(td))[1]  # workers: started
     t0 = time.perf_counter()
@@ -109,7 +111,7 @@ def batched_env_rate(cfg: NasraConfig, num_envs: int, threads: int, steps: int, 
     return rate
 
 
-def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path, workers: int = 1) -> float:
+def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path, workers: int = 1, collector: str = "local") -> float:
     """End-to-end PPO training frames/s (collection + updates), from the run's own per-iteration figure."""
     import mlflow
 
@@ -117,8 +119,8 @@ def train_rate(cfg: NasraConfig, num_envs: int, frames: int, tmp: Path, workers:
 
     cli(["train", "controller=ppo", f"controller.hparams.total_frames={frames}", f"controller.hparams.num_envs={num_envs}",
          f"controller.hparams.frames_per_batch={num_envs * 128}", "controller.hparams.eval_every_frames=1000000000",
-         f"controller.hparams.env_workers={workers}"] + (["controller.hparams.env_threads=1"] if workers > 1 else [])
-        + [f"hydra.run.dir={tmp / f'train{workers}'}", f"logger.tracking_uri=sqlite:///{tmp / 'bench.db'}"])  # fmt: skip
+         f"controller.hparams.env_workers={workers}", f"collector={collector}"] + (["controller.hparams.env_threads=1"] if workers > 1 else [])
+        + [f"hydra.run.dir={tmp / f'train_{collector}{workers}'}", f"logger.tracking_uri=sqlite:///{tmp / 'bench.db'}"])  # fmt: skip
     mlflow.set_tracking_uri(f"sqlite:///{tmp / 'bench.db'}")
     run = mlflow.search_runs(experiment_names=["nasra"], order_by=["attributes.start_time DESC"]).iloc[0]
     hist = mlflow.tracking.MlflowClient().get_metric_history(run["run_id"], "frames_per_s")
@@ -188,17 +190,19 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if "physics" in b.sections:
         physics_table(cfg)
     if "env" in b.sections:
-        for threads, workers, balanced in ((1, 1, True), (2, 1, False), (2, 1, True), (1, 2, True)):
+        for threads, workers, balanced, buffers in ((1, 1, True, None), (2, 1, False, None), (2, 1, True, None), (1, 2, True, True), (1, 2, True, False)):
             meter = StealMeter()
-            rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps, workers, balanced)
-            how = f"ParallelEnv of {workers} processes x {b.num_envs // workers} envs, {threads} thread each" if workers > 1 else (
+            rate = batched_env_rate(cfg, b.num_envs, threads, b.env_steps, workers, balanced, buffers)
+            exchange = "shared buffers, the parent spin-polls" if buffers else "pipes, the parent blocks"
+            how = f"ParallelEnv of {workers} processes x {b.num_envs // workers} envs, {threads} thread each, {exchange}" if workers > 1 else (
                 "1 thread" if threads == 1 else f"{threads} threads, " + ("jobs shared (the default)" if balanced else "a fixed half of the envs each"))
             print(f"batched TorchRL env, {b.num_envs} envs, {how}, random actions: {rate:.0f} frames/s{steal_note(meter.share())}")
     ours = None  # (frames/s, that as a fraction of the env rate measured around it)
     if "train" in b.sections:
-        for workers in (1, 2):
-            rate, env_rate, steal = bracketed(cfg, b, partial(train_rate, cfg, b.num_envs, b.frames, run_dir, workers))
-            how = "2 env threads" if workers == 1 else f"env_workers={workers} (ParallelEnv, 1 thread each)"
+        for workers, collector in ((1, "local"), (2, "local"), (1, "processes")):
+            rate, env_rate, steal = bracketed(cfg, b, partial(train_rate, cfg, b.num_envs, b.frames, run_dir, workers, collector))
+            how = {(1, "local"): "2 env threads (the default)", (2, "local"): f"env_workers={workers} (ParallelEnv, 1 thread each)",
+                   (1, "processes"): "collector=processes (TorchRL's multi-process collector: 2 processes x 1 env thread)"}[workers, collector]  # fmt: skip
             print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s{share(rate, env_rate)}{steal_note(steal)}")
             ours = max(ours or (0.0, 0.0), (rate, rate / env_rate))
     if "sb3" in b.sections:

@@ -1,6 +1,11 @@
 """Where `nasra train` collects its frames: `controller.hparams.collector` (conf/collector/).
 
-- `local` (the default): TorchRL's `Collector` on the one batched env of the training process.
+- `local`: TorchRL's `Collector` on the one batched env of the training process (the default until session 34).
+- `processes` (the default): TorchRL's multi-process collector, `Collector(backend="process")` (a `MultiSyncCollector`): the
+  num_envs envs split over `num_collectors` local processes, each a TorchRL Collector with its own copy of the
+  actor and `env_threads` threads. Each process runs its own inference and step bookkeeping while the other steps
+  physics, and they meet once a batch instead of once a step: on the 2-core host, 2 x 16 envs x 1 thread collected
+  570-584 frames/s where the local Collector's 32 envs x 2 threads collected 417-439 (session 34).
 - `ray`: TorchRL's own distributed collector, `Collector(backend="ray")` = `torchrl.collectors.distributed.
   RayCollector`: `num_collectors` remote TorchRL Collectors (Ray actors, `cpus_per_collector` CPUs each) on
   a Ray cluster, each stepping its own batched env of `num_envs` envs, in sync: every batch holds
@@ -8,11 +13,12 @@
   (pushed before each batch), so PPO stays on-policy. The training process keeps its own env for the
   periodic evaluation and the checkpoints' observation normalization: after every batch the remote
   normalizers are averaged into it (equal counts: the exact merge of their running moments) and, with
-  more than one collector, sent back, so all of them normalize alike.
+  more than one collector, sent back, so all of them normalize alike. `processes` does the same.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from typing import Any
 
@@ -25,7 +31,7 @@ def make_collector(cfg: NasraConfig, hp: TrainConfig, env, actor, seed: int, **k
     """The collector of `nasra train`: kwargs are Collector's (frames_per_batch, total_frames, ...)."""
     if hp.collector.kind == "local":
         return Collector(env, actor, **kwargs)
-    return RayCollection(cfg, hp, env, actor, seed, **kwargs)
+    return WorkerCollection(cfg, hp, env, actor, seed, **kwargs)
 
 
 def vecnorm(env):
@@ -37,7 +43,7 @@ def vecnorm(env):
 
 
 class RemoteCollector(Collector):
-    """TorchRL's Collector as a Ray actor: a one-line repr (Ray prefixes every log line of an actor with
+    """TorchRL's Collector as a Ray actor or a worker process: a one-line repr (Ray prefixes every log line of an actor with
     it and RayCollector prints it once per actor; the Collector's own repr is a screenful), and access
     to its env's observation normalizer."""
 
@@ -60,7 +66,7 @@ class RemoteCollector(Collector):
 
 
 def _remote_env(cfg: NasraConfig, hp: TrainConfig, seed: int):
-    """Runs in a Ray actor: one batched env, seeded, with the training process's settings."""
+    """Runs in a Ray actor or a worker process: one batched env, seeded, with the training process's settings."""
     import torch
 
     from nasra.rl.train import make_env
@@ -70,41 +76,42 @@ def _remote_env(cfg: NasraConfig, hp: TrainConfig, seed: int):
     return make_env(cfg, hp, seed)
 
 
-class RayCollection:
-    """TorchRL's RayCollector behind the local Collector's interface (iterate, shutdown)."""
+class WorkerCollection:
+    """TorchRL's RayCollector (collector=ray) or multi-process collector (collector=processes) behind the local
+    Collector's interface (iterate, shutdown), with the training process's normalizer kept as their merge."""
 
     def __init__(self, cfg: NasraConfig, hp: TrainConfig, env, actor, seed: int, **kwargs: Any):
-        from nasra.cli import UserError
-        from nasra.sweep import connect_ray
-
         c = hp.collector
-        connect_ray({"address": c.address}, "collector=ray")
-        import ray
-
-        have = float(ray.cluster_resources().get("CPU", 0.0))
-        need = c.num_collectors * c.cpus_per_collector
-        if need > have:
-            raise UserError(
-                f"collector=ray: {c.num_collectors} collectors x {c.cpus_per_collector:g} CPUs need {need:g} CPUs, the Ray cluster has "
-                f"{have:g} (lower controller.hparams.collector.num_collectors or cpus_per_collector, or add nodes)"
-            )
         self.env = env
-        makers = [functools.partial(_remote_env, cfg, hp, seed + 1_000_003 * i) for i in range(c.num_collectors)]
-        self.collector = Collector(
-            makers, actor, backend="ray", num_collectors=c.num_collectors, sync=True,
-            backend_options={"remote_configs": {"num_cpus": c.cpus_per_collector, "num_gpus": 0}, "collector_class": RemoteCollector,
-                             "ray_init_config": {"address": c.address}, "update_after_each_batch": True},
-            **kwargs,
-        )  # fmt: skip
+        if c.kind == "ray":
+            have = _ray_cpus(c)
+            options = {"remote_configs": {"num_cpus": c.cpus_per_collector, "num_gpus": 0}, "collector_class": RemoteCollector,
+                       "ray_init_config": {"address": c.address}, "update_after_each_batch": True}  # fmt: skip
+            part, started = hp, f"collector=ray: {c.num_collectors} remote collectors x {hp.num_envs} envs on {have:g} cluster CPUs"
+        else:  # sync: each batch is collected with the latest weights; the main process keeps 1 torch thread
+            options = {"collector_class": RemoteCollector, "update_at_each_batch": True, "cat_results": "stack", "num_threads": 1}
+            part = dataclasses.replace(hp, num_envs=hp.num_envs // c.num_collectors, env_threads=c.env_threads or hp.env_threads)
+            started = f"collector=processes: {c.num_collectors} processes x {part.num_envs} envs x {part.env_threads} env thread(s)"
+        makers = [functools.partial(_remote_env, cfg, part, seed + 1_000_003 * i) for i in range(c.num_collectors)]
+        self.n = c.num_collectors
+        self.collector = Collector(makers, actor, backend="ray" if c.kind == "ray" else "process", num_collectors=self.n, sync=True,
+                                   backend_options=options, **kwargs)  # fmt: skip
+        try:
+            self._start(env, started)
+        except BaseException:
+            self.collector.shutdown()  # or its processes outlive the error
+            raise
+
+    def _start(self, env, started: str) -> None:
         self.collector.update_policy_weights_()  # the first sync (then before every batch)
-        print(f"collector=ray: {c.num_collectors} remote collectors x {hp.num_envs} envs on {have:g} cluster CPUs")
+        print(started)
         vn = vecnorm(env)
         self.frozen = vn is None or bool(vn.frozen)  # init=bc or init_policy: the warm-started actor's input scaling stays
         if vn is not None:
             self._push(vn.get_extra_state(), freeze=self.frozen)
 
     def _push(self, state: dict, freeze: bool = False) -> None:
-        self.collector.map_fn("set_norm_state", list_of_args=[(state, freeze)] * self.collector.num_collectors)
+        self.collector.map_fn("set_norm_state", list_of_args=[(state, freeze)] * self.n)
 
     def _pull(self) -> None:
         """Average the remote normalizers (equal counts: the exact merge of their running moments) into the
@@ -128,3 +135,21 @@ class RayCollection:
 
     def shutdown(self) -> None:
         self.collector.shutdown()
+
+
+def _ray_cpus(c) -> float:
+    """Connect to the Ray cluster of collector=ray; its CPUs, after checking they hold the collectors."""
+    from nasra.cli import UserError
+    from nasra.sweep import connect_ray
+
+    connect_ray({"address": c.address}, "collector=ray")
+    import ray
+
+    have = float(ray.cluster_resources().get("CPU", 0.0))
+    need = c.num_collectors * c.cpus_per_collector
+    if need > have:
+        raise UserError(
+            f"collector=ray: {c.num_collectors} collectors x {c.cpus_per_collector:g} CPUs need {need:g} CPUs, the Ray cluster has "
+            f"{have:g} (lower controller.hparams.collector.num_collectors or cpus_per_collector, or add nodes)"
+        )
+    return have

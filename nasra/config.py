@@ -23,7 +23,7 @@ INITS = ("scratch", "bc", "policy")
 BC_LOSSES = ("mse", "nll")
 BC_SCHEDULES = ("cosine", "constant")
 EXPERTS = ("reactive", "planner", "teacher")
-COLLECTORS = ("local", "ray")
+COLLECTORS = ("local", "processes", "ray")
 PERCEPTIONS = ("state", "pointcloud", "resnet50", "cnn")
 
 
@@ -243,8 +243,9 @@ class ServerConfig:
 class CollectorConfig:
     """controller.hparams.collector (conf/collector/): where `nasra train` collects its frames."""
 
-    kind: str = "local"  # local: TorchRL Collector on this process's batched env; ray: TorchRL RayCollector (nasra[dist])
-    num_collectors: int = 2  # ray: remote collectors, each stepping its own batched env of num_envs
+    kind: str = "local"  # (conf/train.yaml picks collector=processes) local: TorchRL Collector on this process's batched env; processes: TorchRL's multi-process collector; ray: TorchRL RayCollector (nasra[dist])
+    num_collectors: int = 2  # processes: local processes sharing the num_envs; ray: remote collectors, each stepping its own batched env of num_envs
+    env_threads: int | None = None  # processes: env threads of each process; null: controller.hparams.env_threads
     cpus_per_collector: float = 1.0  # ray: CPUs each remote collector reserves on the cluster
     address: str | None = None  # ray: host:port, ray://host:10001 or auto; null: RAY_ADDRESS, else this machine's cluster or a new local one
 
@@ -425,9 +426,11 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
         _check(getattr(hp, k) > 0, f"controller.hparams.{k}", "must be > 0")
     _check(hp.frames_per_batch % hp.num_envs == 0, "controller.hparams.frames_per_batch", "must be a multiple of num_envs")
     _check(hp.env_workers >= 1 and hp.num_envs % hp.env_workers == 0, "controller.hparams.env_workers", "must be >= 1 and divide num_envs")
-    _check(hp.env_threads == 1 or c.perception.kind == "state", "controller.hparams.env_threads",
+    col = hp.collector
+    threads = (col.env_threads or hp.env_threads) if col.kind == "processes" else hp.env_threads  # per process
+    _check(threads == 1 or c.perception.kind == "state", "controller.hparams.env_threads",
            f"perception={c.perception.kind} renders, and Mesa's software GL segfaulted with two rendering threads in one process: "
-           "set env_threads=1 and env_workers=<processes>")  # fmt: skip
+           "set env_threads=1 (collector=processes: collector.env_threads=1; collector=local: with env_workers=<processes>)")  # fmt: skip
     _check(0 < hp.gamma <= 1, "controller.hparams.gamma", "must lie in (0, 1]")
     _check(0 <= hp.in_hand_starts <= 1, "controller.hparams.in_hand_starts", "must lie in [0, 1]")
     if isinstance(hp, PPOConfig):
@@ -440,8 +443,13 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     else:
         _check(0 < hp.tau <= 1, "controller.hparams.tau", "must lie in (0, 1]")
     _check(hp.lr > 0, "controller.hparams.lr", "must be > 0")
-    col = hp.collector
     _check(col.kind in COLLECTORS, "controller.hparams.collector.kind", f"unknown collector '{col.kind}' (choose from {', '.join(COLLECTORS)})")
+    if col.kind == "processes":
+        _check(col.num_collectors > 0 and hp.num_envs % col.num_collectors == 0, "controller.hparams.collector.num_collectors",
+               f"the processes share num_envs = {hp.num_envs}: must divide it, got {col.num_collectors}")  # fmt: skip
+        _check(col.env_threads is None or col.env_threads > 0, "controller.hparams.collector.env_threads", "must be > 0 (or null)")
+        _check(hp.env_workers == 1, "controller.hparams.env_workers",
+               "collector=processes already steps the envs in processes: leave env_workers at 1 (or collector=local)")  # fmt: skip
     if col.kind == "ray":
         _check(col.num_collectors > 0 and col.cpus_per_collector > 0, "controller.hparams.collector.num_collectors", "collectors and their CPUs must be > 0")
         _check(hp.frames_per_batch % (col.num_collectors * hp.num_envs) == 0, "controller.hparams.frames_per_batch",

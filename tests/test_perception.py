@@ -156,9 +156,14 @@ def test_bad_perception_settings_are_config_errors(cfg_factory):
         cfg_factory("sim", [*POINTCLOUD, "noise.occlusion=1.5"])
     from nasra.config import train_hparams
 
-    with pytest.raises(ConfigError, match="env_threads=1 and env_workers"):  # rendering: one thread per process
-        train_hparams(cfg_factory("train", POINTCLOUD))
-    assert train_hparams(cfg_factory("train", [*POINTCLOUD, "controller.hparams.env_threads=1", "controller.hparams.env_workers=2"])).env_workers == 2
+    with pytest.raises(ConfigError, match="env_threads=1"):  # rendering: one thread per process
+        train_hparams(cfg_factory("train", [*POINTCLOUD, "collector=local"]))
+    with pytest.raises(ConfigError, match="env_threads=1"):
+        train_hparams(cfg_factory("train", [*POINTCLOUD, "controller.hparams.collector.env_threads=2"]))
+    assert train_hparams(cfg_factory("train", [*POINTCLOUD, "collector=local", "controller.hparams.env_threads=1", "controller.hparams.env_workers=2"])).env_workers == 2
+    assert train_hparams(cfg_factory("train", POINTCLOUD)).collector.env_threads == 1  # the default: processes of one thread
+    with pytest.raises(ConfigError, match="leave env_workers at 1"):
+        train_hparams(cfg_factory("train", ["controller.hparams.env_workers=2"]))
 
 
 def test_eval_pid_rigid_with_pointcloud_runs(tmp_path):

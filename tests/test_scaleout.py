@@ -281,7 +281,7 @@ from nasra.rl.models import make_actor
 from nasra.rl.train import make_env, vecnorm_of
 from nasra.task.assembly import action_dim, obs_layout
 
-cfg = compose_config("train", ["debug=smoke", "collector=ray", f"controller.hparams.collector.address={sys.argv[1]}"])
+cfg = compose_config("train", ["debug=smoke", *sys.argv[1:]])  # the collector's overrides
 hp = train_hparams(cfg)
 env = make_env(cfg, hp, 0)
 actor = make_actor(obs_layout(cfg).dim, action_dim(cfg), hp.hidden, hp.init_log_std)
@@ -318,12 +318,31 @@ def test_ray_collector_trains_end_to_end_and_syncs_weights_and_normalizer(tmp_pa
     run = runs_in(db).query("`tag:nasra.command` == 'train'")["run_id"].item()
     assert [m.step for m in MlflowClient(db).get_metric_history(run, "frames_per_s")] == [512, 1024, 1536, 2048]
 
-    q = subprocess.run([sys.executable, "-c", CHECK_SYNC, address], capture_output=True, text=True, timeout=300)
+    got = check_sync("collector=ray", f"controller.hparams.collector.address={address}")
+    assert got["shapes"] == [[16, 32], [16, 32]]  # 2 collectors x 8 envs, 32 steps: frames_per_batch 512 a batch
+
+
+def check_sync(*overrides: str) -> dict:
+    """CHECK_SYNC with these collector overrides; asserts what every multi-collector must do, returns what it saw."""
+    q = subprocess.run([sys.executable, "-c", CHECK_SYNC, *overrides], capture_output=True, text=True, timeout=300)
     line = next((ln for ln in q.stdout.splitlines() if ln.startswith("RESULT")), None)
     assert line is not None, q.stderr[-3000:]
     got = json.loads(line[len("RESULT") :])
     means, c0, c1 = got["means"], got["c0"], got["c1"]
-    assert got["shapes"] == [[16, 32], [16, 32]]  # 2 collectors x 8 envs, 32 steps: frames_per_batch 512 a batch
     assert abs(means[0]) < 0.5 and means[1] > 0.8  # the second batch was collected with the updated weights
     assert c1 > c0 + 256  # the local normalizer follows the remote ones
+    return got
+
+
+def test_process_collector_trains_end_to_end_and_syncs_weights_and_normalizer(tmp_path):
+    """collector=processes (TorchRL's multi-process collector): the smoke run's 8 envs in 2 processes of 4, on-policy
+    (each batch with the latest weights), the local normalizer their merge, the batch in the local layout."""
+    db = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    run_dir = tmp_path / "train"
+    p = nasra("train", "controller=ppo", "debug=smoke", "collector=processes", f"hydra.run.dir={run_dir}", f"logger.tracking_uri={db}")
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "collector=processes: 2 processes x 4 envs x 1 env thread(s)" in p.stdout
+    assert (run_dir / "finished").read_text().strip() == "2048" and (run_dir / "policy.pt").exists()
+    got = check_sync("collector=processes")
+    assert got["shapes"] == [[8, 64], [8, 64]]  # 2 processes x 4 envs, 64 steps: frames_per_batch 512 a batch
 

@@ -155,8 +155,30 @@ def test_env_workers_step_distinct_scenes_in_processes(tmp_path, cfg_factory):
         assert not torch.allclose(obs[0], obs[1])  # not the same episodes twice
     finally:
         env.close()
-    run_dir = train(tmp_path, "w", "controller.hparams.env_workers=2")
+    run_dir = train(tmp_path, "w", "collector=local", "controller.hparams.env_workers=2")
     assert checkpoint.load(run_dir / "checkpoints" / checkpoint.FINAL)["frames"] == 2048
+
+
+def test_env_workers_exchange_through_pipes_as_through_shared_buffers(cfg_factory):
+    """A ParallelEnv exchanging through its pipes (the default where the parent has no spare core for spin-polling
+    shared buffers) steps the same episodes as one with shared buffers: same seeds and actions, same observations,
+    rewards and ends."""
+    from nasra.rl.train import batched_env
+
+    actions = 2 * torch.rand(6, 2, 2, 7, generator=torch.Generator().manual_seed(0)) - 1
+    runs = []
+    for buffers in (True, False):
+        env = batched_env(cfg_factory("train", []), 4, threads=1, workers=2, seed=0, buffers=buffers)
+        try:
+            env.set_seed(0)
+            td, rows = env.reset(), []
+            for a in actions:
+                out, td = env.step_and_maybe_reset(td.set("action", a))
+                rows.append(torch.cat([out["next", "observation"], out["next", "reward"], out["next", "done"].float()], -1))
+            runs.append(torch.stack(rows))
+        finally:
+            env.close()
+    assert runs[0].abs().sum() > 0 and torch.equal(runs[0], runs[1])
 
 
 def test_action_bounds_hold():

@@ -13,7 +13,7 @@ defaults:
   - reward: eq1
   - perception: state
   - controller: ppo
-  - collector: local      # local | ray (distributed collection: conf/collector/)
+  - collector: processes  # processes | local | ray (conf/collector/): processes trained fastest here (nasra bench, session 34)
   - logger: mlflow
   - experiment: null
   - debug: null

@@ -6,6 +6,7 @@ init=bc clones the actor on `nasra demos` first (nasra.rl.bc), init=policy start
 from __future__ import annotations
 
 import functools
+import os
 import time
 from pathlib import Path
 from typing import Any
@@ -57,19 +58,25 @@ def observation_norm(cfg: NasraConfig, hp: TrainConfig) -> VecNormV2 | Observati
 
 
 def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0,
-                in_hand_starts: float = 0.0):  # fmt: skip
+                in_hand_starts: float = 0.0, buffers: bool | None = None):  # fmt: skip
     """One BatchedAssemblyEnv, or with workers > 1 a TorchRL ParallelEnv of `workers` processes each
     stepping num_envs / workers tasks (batch [workers, num_envs / workers]): processes escape the GIL that
     the threads share for the Python part of a step, but pay ParallelEnv's exchange; `nasra bench` measured
-    them slower than 2 threads for state perception (499 vs 920 frames/s, 32 envs, idle machine), so they
-    serve the rendering perceptions, which must render from one thread per process."""
+    them slower than 2 threads for state perception (499 vs 920 frames/s, 32 envs, idle machine, shared buffers), so they
+    serve the rendering perceptions, which must render from one thread per process.
+
+    The exchange: with shared-memory buffers (TorchRL's default) the parent waits for the workers by spin-polling
+    their done flags in Python, which takes a whole core; where the machine has no core to spare for it (cores <=
+    workers) the data goes through the pipes instead and the parent blocks in select. On the 2-core host, 2 x 16
+    envs: 319-331 frames/s with buffers (parent at 83 % of a core), 471-488 through the pipes (parent at 9 %),
+    session 34 (`nasra bench` measures both; scripts/parallel_env_probe.py)."""
     if workers == 1:
         return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale, in_hand_starts=in_hand_starts)
     from torchrl.envs import ParallelEnv
 
     make = [functools.partial(BatchedAssemblyEnv, cfg, num_envs // workers, threads=threads, seed=seed + 7919 * w,
                               joint_speed_scale=joint_speed_scale, in_hand_starts=in_hand_starts) for w in range(workers)]  # fmt: skip
-    return ParallelEnv(workers, make, mp_start_method="spawn")
+    return ParallelEnv(workers, make, mp_start_method="spawn", use_buffers=len(os.sched_getaffinity(0)) > workers if buffers is None else buffers)
 
 
 def vecnorm_of(env: TransformedEnv) -> VecNormV2 | None:
@@ -198,7 +205,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     collector_kwargs = dict(learner.collector_kwargs)
     if warm or frames > 0:
         collector_kwargs.pop("init_random_frames", None)  # a cloned or resumed actor acts from the start
-    collector = make_collector(cfg, hp, env, actor, env_seed, frames_per_batch=hp.frames_per_batch,  # collector=local|ray
+    collector = make_collector(cfg, hp, env, actor, env_seed, frames_per_batch=hp.frames_per_batch,  # collector=processes|local|ray
                                total_frames=max(hp.total_frames - frames, hp.frames_per_batch), **collector_kwargs)  # fmt: skip
     ckpt_dir = run_dir / "checkpoints"
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -6,9 +6,9 @@ deterministic: true    # eval acts with the distribution's mode; false samples (
 hparams:               # training (schema: nasra.config.PPOConfig)
   algorithm: ppo               # ppo or sac (picks the schema and the learner)
   total_frames: 2000000        # environment steps, the paper's budget
-  num_envs: 32                 # MuJoCo datas stepped by the one batched TorchRL env
+  num_envs: 32                 # MuJoCo datas stepped by the batched TorchRL env (collector=processes: split over its processes)
   frames_per_batch: 4096       # frames collected per PPO iteration (num_envs x 128 steps)
-  env_threads: 2               # threads stepping chunks of envs (mj_step releases the GIL)
+  env_threads: 2               # threads stepping chunks of envs (mj_step releases the GIL); collector=processes sets its own (1)
   update_threads: 2            # torch threads of each PPO update (the env threads wait meanwhile; collection keeps 1): 2 cut it 1.32 -> 0.97 s here
   env_workers: 1               # >1: TorchRL ParallelEnv processes, each stepping num_envs / env_workers envs (see nasra bench)
   epochs: 5                    # passes over each batch
