@@ -199,10 +199,9 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             print(f"batched TorchRL env, {b.num_envs} envs, {how}, random actions: {rate:.0f} frames/s{steal_note(meter.share())}")
     ours = None  # (frames/s, that as a fraction of the env rate measured around it)
     if "train" in b.sections:
-        for workers, collector in ((1, "local"), (2, "local"), (1, "processes")):
+        for workers, collector, how in ((1, "local", "collector=local, 2 env threads"), (2, "local", "collector=local, env_workers=2 (ParallelEnv, 1 thread each)"),
+                                        (1, "processes", "collector=processes (the default; TorchRL's multi-process collector: 2 processes x 1 env thread)")):  # fmt: skip
             rate, env_rate, steal = bracketed(cfg, b, partial(train_rate, cfg, b.num_envs, b.frames, run_dir, workers, collector))
-            how = {(1, "local"): "2 env threads (the default)", (2, "local"): f"env_workers={workers} (ParallelEnv, 1 thread each)",
-                   (1, "processes"): "collector=processes (TorchRL's multi-process collector: 2 processes x 1 env thread)"}[workers, collector]  # fmt: skip
             print(f"nasra PPO training (TorchRL), {b.num_envs} envs, {how}: {rate:.0f} frames/s{share(rate, env_rate)}{steal_note(steal)}")
             ours = max(ours or (0.0, 0.0), (rate, rate / env_rate))
     if "sb3" in b.sections:

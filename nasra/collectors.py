@@ -97,15 +97,15 @@ class WorkerCollection:
         self.collector = Collector(makers, actor, backend="ray" if c.kind == "ray" else "process", num_collectors=self.n, sync=True,
                                    backend_options=options, **kwargs)  # fmt: skip
         try:
-            self._start(env, started)
+            self._start(started)
         except BaseException:
             self.collector.shutdown()  # or its processes outlive the error
             raise
 
-    def _start(self, env, started: str) -> None:
+    def _start(self, started: str) -> None:
         self.collector.update_policy_weights_()  # the first sync (then before every batch)
         print(started)
-        vn = vecnorm(env)
+        vn = vecnorm(self.env)
         self.frozen = vn is None or bool(vn.frozen)  # init=bc or init_policy: the warm-started actor's input scaling stays
         if vn is not None:
             self._push(vn.get_extra_state(), freeze=self.frozen)
