@@ -299,6 +299,8 @@ class PPOConfig(TrainConfig):
     desired_kl: float | None = None  # None: constant lr (the paper); a KL: lr adapted per epoch toward it (rsl_rl's schedule)
     bc_anchor: float = 0.0  # init=bc: weight of the demonstrations' NLL added to every minibatch's PPO loss (0: none)
     fixed_log_std: float | None = None  # warm starts: the actor's log std (before tanh) set to this and frozen, so PPO moves only the mode
+    log_std_final: float | None = None  # None: the log std is learned; a value: not learned, but on a line from init_log_std to this
+    log_std_decay_frames: list[int] = field(default_factory=lambda: [0, 2_000_000])  # ... between these frame counts (held after)
 
 
 @dataclass
@@ -440,6 +442,11 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
         _check(hp.bc_anchor == 0 or hp.init == "bc", "controller.hparams.bc_anchor", f"anchors to the cloned demonstrations: needs init=bc, got init={hp.init}")
         _check(hp.fixed_log_std is None or hp.init != "scratch", "controller.hparams.fixed_log_std",
                "fixes the exploration of a warm-started actor: needs init=bc or init=policy")  # fmt: skip
+        _check(hp.fixed_log_std is None or hp.log_std_final is None, "controller.hparams.log_std_final",
+               "a scheduled log std and fixed_log_std exclude each other: set one")  # fmt: skip
+        start_end = list(hp.log_std_decay_frames)
+        _check(len(start_end) == 2 and 0 <= start_end[0] < start_end[1], "controller.hparams.log_std_decay_frames",
+               f"[start, end] frame counts with 0 <= start < end, got {start_end}")  # fmt: skip
     else:
         _check(0 < hp.tau <= 1, "controller.hparams.tau", "must lie in (0, 1]")
     _check(hp.lr > 0, "controller.hparams.lr", "must be > 0")

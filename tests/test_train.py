@@ -89,6 +89,26 @@ def test_resume_in_another_mlflow_store_continues_in_a_new_run(tmp_path, capsys)
     assert sorted(m.step for m in hist) == [1536, 2048]  # only what this leg trained
 
 
+def test_a_scheduled_log_std_follows_its_line_across_a_resume(tmp_path, capsys):
+    """log_std_final: the log std is not learned but set after each update to the line from init_log_std (-1) at 512
+    frames to -3 at 1536; a resume picks the line up where it stopped. Both settings at once are refused in one line."""
+    line = ["controller.hparams.log_std_final=-3.0", "controller.hparams.log_std_decay_frames=[512,1536]"]
+    run_dir = train(tmp_path, "s", *line, "controller.hparams.total_frames=1024")
+    scale = lambda: checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]  # noqa: E731
+    assert torch.equal(scale(), torch.full((7,), -2.0))  # halfway along the line, on every dimension, after 2 updates
+    main(["train", "controller=ppo", f"resume={run_dir}", f"hydra.run.dir={tmp_path / 's2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
+          *SMOKE, *line, "controller.hparams.total_frames=2048"])  # fmt: skip
+    state = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
+    assert torch.equal(scale(), torch.full((7,), -3.0))
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    hist = mlflow.tracking.MlflowClient().get_metric_history(state["mlflow_run_id"], "train/log_std")
+    assert [m.value for m in sorted(hist, key=lambda m: m.step)] == pytest.approx([-1.0, -2.0, -3.0, -3.0])
+    with pytest.raises(SystemExit) as exc:
+        train(tmp_path, "bad", *line, "controller.hparams.init=policy", "controller.hparams.init_policy=reports/policy/policy.pt",
+              "controller.hparams.fixed_log_std=-4.0")  # fmt: skip
+    assert exc.value.code == 2 and "exclude each other" in capsys.readouterr().err
+
+
 def test_adaptive_lr_follows_the_kl_and_is_kept_by_the_checkpoint(tmp_path):
     assert adapted_lr(3e-4, kl=0.05, desired_kl=0.01) == pytest.approx(2e-4)  # overshoot: smaller steps
     assert adapted_lr(3e-4, kl=0.001, desired_kl=0.01) == pytest.approx(4.5e-4)  # undershoot: larger steps

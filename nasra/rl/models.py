@@ -100,11 +100,18 @@ def set_initial_alpha(actor: ProbabilisticActor, act_dim: int, alpha: float) -> 
 def fix_log_std(actor: ProbabilisticActor, log_std: float) -> None:
     """Set PPO's state-independent log scale (before tanh) to log_std in every dimension and freeze it: the
     fine-tuning of a clone then samples near the mode it is evaluated with and moves only the mode (the clone's
-    own fitted scale samples a policy that seats far less than its mode, reports/README.md sessions 25, 28)."""
+    own fitted scale samples a policy that seats far less than its mode, reports/README.md sessions 25, 28).
+    Also the step of log_std_final's schedule (nasra.rl.train.follow_log_std_schedule)."""
     (scale,) = [m for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
     with torch.no_grad():
         scale.state_independent_scale.fill_(log_std)
     scale.state_independent_scale.requires_grad_(False)
+
+
+def mean_log_std(actor: ProbabilisticActor) -> float | None:
+    """The mean over dimensions of PPO's state-independent log scale; None for an actor without one (SAC's)."""
+    scales = [m.state_independent_scale for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    return float(scales[0].mean()) if scales else None
 
 
 def make_critic(obs_dim: int, hidden: list[int], latent: tuple[int, ...] | None = None) -> ValueOperator:

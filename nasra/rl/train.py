@@ -23,7 +23,7 @@ from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, train_h
 from nasra.envs.torchrl_env import BatchedAssemblyEnv
 from nasra.perception import latent_shape
 from nasra.rl import checkpoint
-from nasra.rl.models import fix_log_std, make_actor, set_initial_alpha
+from nasra.rl.models import fix_log_std, make_actor, mean_log_std, set_initial_alpha
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
 from nasra.steal import StealMeter
@@ -198,6 +198,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     warm = hp.init != "scratch"
     if isinstance(hp, PPOConfig) and hp.fixed_log_std is not None:
         fix_log_std(actor, hp.fixed_log_std)  # after the warm start and after a resume (requires_grad is not saved)
+    follow_log_std_schedule(actor, hp, frames)  # after a resume too
     if warm and (vn := vecnorm_of(env)) is not None:
         vn.freeze()  # the warm-started actor's input scaling stays fixed (also after a resume)
     if isinstance(hp, PPOConfig) and hp.bc_anchor > 0:
@@ -275,6 +276,9 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             torch.set_num_threads(hp.update_threads)  # the env threads wait for the update: its cores are free
             metrics |= learner.update(data, critic_only=iteration < hp.critic_warmup_iters)
             torch.set_num_threads(1)
+            follow_log_std_schedule(actor, hp, frames)
+            if (log_std := mean_log_std(actor)) is not None:  # learned or scheduled: how widely the policy explores
+                metrics["train/log_std"] = log_std
             iteration += 1
             t_update = time.perf_counter() - t0
             t_last = time.perf_counter()
@@ -309,6 +313,22 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     mlflow.end_run()
     print(f"done: {frames} frames, final checkpoint {final}")
     return 0
+
+
+def scheduled_log_std(hp: PPOConfig, frames: int) -> float:
+    """log_std_final's schedule: init_log_std up to the first of log_std_decay_frames, then a line to
+    log_std_final at the second, and log_std_final after it."""
+    start, end = hp.log_std_decay_frames
+    share = min(max((frames - start) / (end - start), 0.0), 1.0)
+    final = hp.init_log_std if hp.log_std_final is None else hp.log_std_final
+    return hp.init_log_std + share * (final - hp.init_log_std)
+
+
+def follow_log_std_schedule(actor, hp: PPOConfig | SACConfig, frames: int) -> None:
+    """With log_std_final set, put the actor's (frozen) log std where the schedule has it at `frames`
+    (the collectors' weight sync carries it to their copies)."""
+    if isinstance(hp, PPOConfig) and hp.log_std_final is not None:
+        fix_log_std(actor, scheduled_log_std(hp, frames))
 
 
 def batch_metrics(data: TensorDict) -> dict[str, float]:
