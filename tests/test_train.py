@@ -94,12 +94,13 @@ def test_a_scheduled_log_std_follows_its_line_across_a_resume(tmp_path, capsys):
     frames to -3 at 1536; a resume picks the line up where it stopped. Both settings at once are refused in one line."""
     line = ["controller.hparams.log_std_final=-3.0", "controller.hparams.log_std_decay_frames=[512,1536]"]
     run_dir = train(tmp_path, "s", *line, "controller.hparams.total_frames=1024")
-    scale = lambda: checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]  # noqa: E731
-    assert torch.equal(scale(), torch.full((7,), -2.0))  # halfway along the line, on every dimension, after 2 updates
+    last = lambda: checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)  # noqa: E731
+    scale = lambda state: state["actor"]["module.0.module.1.state_independent_scale"]  # noqa: E731
+    assert torch.equal(scale(last()), torch.full((7,), -2.0))  # halfway along the line, on every dimension, after 2 updates
     main(["train", "controller=ppo", f"resume={run_dir}", f"hydra.run.dir={tmp_path / 's2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
           *SMOKE, *line, "controller.hparams.total_frames=2048"])  # fmt: skip
-    state = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
-    assert torch.equal(scale(), torch.full((7,), -3.0))
+    state = last()
+    assert torch.equal(scale(state), torch.full((7,), -3.0))
     mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
     hist = mlflow.tracking.MlflowClient().get_metric_history(state["mlflow_run_id"], "train/log_std")
     assert [m.value for m in sorted(hist, key=lambda m: m.step)] == pytest.approx([-1.0, -2.0, -3.0, -3.0])

@@ -315,20 +315,14 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     return 0
 
 
-def scheduled_log_std(hp: PPOConfig, frames: int) -> float:
-    """log_std_final's schedule: init_log_std up to the first of log_std_decay_frames, then a line to
-    log_std_final at the second, and log_std_final after it."""
-    start, end = hp.log_std_decay_frames
-    share = min(max((frames - start) / (end - start), 0.0), 1.0)
-    final = hp.init_log_std if hp.log_std_final is None else hp.log_std_final
-    return hp.init_log_std + share * (final - hp.init_log_std)
-
-
 def follow_log_std_schedule(actor, hp: PPOConfig | SACConfig, frames: int) -> None:
-    """With log_std_final set, put the actor's (frozen) log std where the schedule has it at `frames`
+    """With log_std_final set, put the actor's (frozen) log std where its schedule has it at `frames`: init_log_std
+    up to the first of log_std_decay_frames, then a line to log_std_final at the second, log_std_final after it
     (the collectors' weight sync carries it to their copies)."""
     if isinstance(hp, PPOConfig) and hp.log_std_final is not None:
-        fix_log_std(actor, scheduled_log_std(hp, frames))
+        start, end = hp.log_std_decay_frames
+        share = min(max((frames - start) / (end - start), 0.0), 1.0)
+        fix_log_std(actor, hp.init_log_std + share * (hp.log_std_final - hp.init_log_std))
 
 
 def batch_metrics(data: TensorDict) -> dict[str, float]:
