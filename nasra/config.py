@@ -283,6 +283,7 @@ class TrainConfig:
     critic_warmup_iters: int = 0  # iterations that train only the critic(s) (after bc: keep the cloned actor)
     init_alpha: float | None = 0.2  # scratch: the initial mode of alpha (None: 0.5, the middle of its bounds)
     in_hand_starts: float = 0.0  # curriculum: fraction of training episodes that start with the part grasped (evals never)
+    over_seat_starts: float = 0.0  # curriculum: fraction that start with the part held above its seat (evals never)
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
 
 
@@ -435,6 +436,8 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
            "set env_threads=1 (collector=processes: collector.env_threads=1; collector=local: with env_workers=<processes>)")  # fmt: skip
     _check(0 < hp.gamma <= 1, "controller.hparams.gamma", "must lie in (0, 1]")
     _check(0 <= hp.in_hand_starts <= 1, "controller.hparams.in_hand_starts", "must lie in [0, 1]")
+    _check(0 <= hp.over_seat_starts <= 1 - hp.in_hand_starts, "controller.hparams.over_seat_starts",
+           f"must lie in [0, 1 - in_hand_starts] = [0, {1 - hp.in_hand_starts:g}] (both are fractions of the episodes), got {hp.over_seat_starts}")  # fmt: skip
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")
         _check(hp.desired_kl is None or hp.desired_kl > 0, "controller.hparams.desired_kl", f"a KL target > 0 or null, got {hp.desired_kl}")

@@ -290,7 +290,7 @@ def test_a_held_part_that_slipped_is_found_at_its_new_height(pointcloud_task, he
     seen past the palm, pulls the estimate back within 3 mm in a few frames; without held_z it stays off."""
     task = pointcloud_task
     task.perception.held_z = held_z
-    task.reset(0, in_hand=True)
+    task.reset(0, start="in_hand")
     assert task.cell.part.name == "housing"
     still = task.command_from_action(np.array([0.0] * 6 + [1.0]))
     obs, *_ = task.step(still)

@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import check_env
 import nasra  # noqa: F401  (registers nasra/Assembly-v0)
 from nasra import names
 from nasra.cli import compose_config
-from nasra.config import RewardConfig
+from nasra.config import ConfigError, RewardConfig, train_hparams
 from nasra.sim.gripper import MIN_TCP_Z
 from nasra.task import rewards
 from nasra.task.assembly import AssemblyTask
@@ -109,7 +109,7 @@ def test_seat_approach_height_makes_lifting_over_the_pin_pay_where_the_straight_
 def test_the_task_charges_the_seat_path_under_seat_approach_height():
     """A held gear's R_task is minus the path over the seat, computed from the true state, at every step."""
     task = AssemblyTask(compose_config("sim", ["reward.seat_approach_height=0.04", "reward.tilt_length=0", "perturbation=off"]))
-    task.reset(2, in_hand=True)
+    task.reset(2, start="in_hand")
     for _ in range(3):
         info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]
         part = task.data.xpos[task.ids.part_body]
@@ -176,7 +176,7 @@ def test_hold_shaping_is_potential_based_and_sums_to_zero_over_a_seated_episode(
         held_before = info["held"]
     assert info["is_success"] and shaping.count(1.0) >= 1 and shaping.count(-1.0) >= 1  # grasped, released
     assert sum(shaping) == 0.0  # telescopes: the episode's return is Eq. 1's
-    obs, info = task.reset(1, in_hand=True)  # a grasped start is already at Phi = 1: no free grasp reward
+    obs, info = task.reset(1, start="in_hand")  # a grasped start is already at Phi = 1: no free grasp reward
     assert task.held and task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]["reward_hold_shaping"] == 0.0
 
 
@@ -208,7 +208,7 @@ def test_a_two_finger_pinch_hands_over_to_the_seat_stage_only_when_grasp_fingers
 
     cfg = compose_config("sim", [f"reward.grasp_fingers={grasp_fingers}", "reward.tilt_length=0", "perturbation=off", "gripper.response_s=0.0"])
     task = AssemblyTask(cfg)
-    task.reset(2, in_hand=True)
+    task.reset(2, start="in_hand")
     assert task.cell.part.kind == "gear" and task.meter.fingers_on_part() == 3
     for closure in np.linspace(1.0, 0.0, 21):
         seat_before = task.seat_distance()
@@ -227,7 +227,7 @@ def test_a_two_finger_pinch_hands_over_to_the_seat_stage_only_when_grasp_fingers
 def test_the_grasp_offset_counts_while_held_only_under_both_stages(grasp_term):
     """A grasped start holds the gear about 7 mm off the grasp point; only both_stages charges that offset."""
     task = AssemblyTask(compose_config("sim", [f"reward.grasp_term={grasp_term}", "reward.tilt_length=0", "perturbation=off"]))
-    task.reset(2, in_hand=True)
+    task.reset(2, start="in_hand")
     info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]
     grasp = task.grasp_distance()
     assert info["held"] and grasp > 0.005
@@ -273,7 +273,7 @@ def test_dragging_a_held_part_along_the_table_counts_only_without_seat_when_lift
     the table, the held gear's seat term moves in both."""
     cfg = compose_config("sim", [f"reward.seat_when_lifted={lifted_only}", "reward.tilt_length=0", "perturbation=off", "noise=off"])
     task = AssemblyTask(cfg)
-    task.reset(2, in_hand=True)  # held 4 mm above the table
+    task.reset(2, start="in_hand")  # held 4 mm above the table
     _move_tool(task, [0, 0, -0.1], steps=3)
     assert task.meter.part_on_table()
     seat0 = task.seat_distance()
@@ -290,7 +290,6 @@ def test_dragging_a_held_part_along_the_table_counts_only_without_seat_when_lift
 
 
 def test_seat_when_lifted_needs_a_frozen_seat_term():
-    from nasra.config import ConfigError
 
     with pytest.raises(ConfigError, match="reward.seat_when_lifted"):
         compose_config("sim", ["reward.seat_when_lifted=true", "reward.unheld_seat=current"])
@@ -302,7 +301,7 @@ def test_in_hand_start_holds_the_part_and_the_curriculum_mixes_starts():
     cfg = compose_config("sim", [])
     task = AssemblyTask(cfg)
     for seed in (0, 1, 3):  # housing, gear, shaft
-        obs, _ = task.reset(seed, in_hand=True)
+        obs, _ = task.reset(seed, start="in_hand")
         assert obs[task.layout.slices()["prev_action"]][6] == 1.0  # the closed grip is the previous action
         rise, held = _lift(task)
         assert rise > 0.04 and held == 15 and task.peak_collision < 1.0  # lifted 6 cm with the hand, no collision
@@ -313,6 +312,44 @@ def test_in_hand_start_holds_the_part_and_the_curriculum_mixes_starts():
     action[:, 6] = 1.0
     held = env.step(env.reset().set("action", action))["next", "held"].sum()
     assert 0 < held < 8  # some episodes start grasped, some do not
+
+
+def _part_in_tool_frame(task: AssemblyTask) -> np.ndarray:
+    d, ids = task.data, task.ids
+    return d.site_xmat[ids.tcp].reshape(3, 3).T @ (d.xpos[ids.part_body] - d.site_xpos[ids.tcp])
+
+
+def test_over_seat_start_holds_the_part_above_its_seat_as_the_hand_held_it():
+    """controller.hparams.over_seat_starts: the grasped part moved, hand and all, to within OVER_SEAT_RADIUS of its
+    seat's axis and OVER_SEAT_HEIGHT above it; it sits in the hand where the in-hand start of the same trial holds
+    it, stays held for a second of closed grip, and the batched env mixes the three kinds of start."""
+    from nasra.envs.torchrl_env import BatchedAssemblyEnv
+    from nasra.task.assembly import OVER_SEAT_HEIGHT, OVER_SEAT_RADIUS
+
+    cfg = compose_config("sim", [])
+    task = AssemblyTask(cfg)
+    close = np.zeros(7)
+    close[6] = 1.0
+    for seed in (0, 1, 3):  # housing, gear, shaft
+        task.reset(seed, start="in_hand")
+        in_hand = _part_in_tool_frame(task)
+        task.reset(seed, start="over_seat")
+        offset = task.data.xpos[task.ids.part_body] - task.cell.seat_pos
+        assert task.held and np.linalg.norm(offset[:2]) <= OVER_SEAT_RADIUS + 0.002
+        assert OVER_SEAT_HEIGHT[0] - 0.004 <= offset[2] <= OVER_SEAT_HEIGHT[1]  # the settle sags a few mm at most
+        np.testing.assert_allclose(_part_in_tool_frame(task), in_hand, atol=0.002)
+        held = sum(task.step(task.command_from_action(close))[4]["held"] for _ in range(25))
+        assert held == 25 and task.peak_collision < 1.0
+    with pytest.raises(ValueError, match="start must be one of"):
+        task.reset(0, start="on_seat")
+    env = BatchedAssemblyEnv(cfg, 12, seed=0, in_hand_starts=0.25, over_seat_starts=0.5)
+    env.reset()
+    near_seat = [t.seat_distance() < 0.12 for t in env.tasks]  # the pick area lies farther from every seat
+    held = [t.held for t in env.tasks]
+    assert 0 < sum(near_seat) < sum(held) < 12  # over-seat starts are held; in-hand starts held away from the seat
+    assert all(h for n, h in zip(near_seat, held, strict=True) if n)
+    with pytest.raises(ConfigError, match="over_seat_starts"):
+        train_hparams(compose_config("train", ["controller=ppo", "controller.hparams.in_hand_starts=0.5", "controller.hparams.over_seat_starts=0.6"]))
 
 
 def test_regulator_lag_follows_a_first_order_step_response_and_is_observed():

@@ -26,11 +26,12 @@ JOBS_PER_THREAD = 4
 
 class BatchedAssemblyEnv(EnvBase):
     def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0, in_hand_starts: float = 0.0,
-                 balanced: bool = True):  # fmt: skip
+                 balanced: bool = True, over_seat_starts: float = 0.0):  # fmt: skip
         super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
         self.cfg = cfg
         self.num_envs = num_envs
-        self.in_hand_starts = in_hand_starts  # fraction of episodes that start with the part grasped (a curriculum)
+        # curricula: the fractions of episodes that start with the part grasped at its pick pose, or held above its seat
+        self.start_fractions = {"in_hand": in_hand_starts, "over_seat": over_seat_starts}
         self.scale = action_scale(cfg_action_dim(cfg), joint_speed_scale)
         self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
         task = self.tasks[0]
@@ -80,9 +81,9 @@ class BatchedAssemblyEnv(EnvBase):
             for f in [pool.submit(fn, idx) for pool, idx in zip(pools, idx_sets, strict=True)]:
                 f.result()
 
-    def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, in_hand: np.ndarray) -> None:
-        for i, s, h in zip(idx, seeds, in_hand, strict=True):
-            obs, _ = self.tasks[i].reset(int(s), in_hand=bool(h))
+    def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, starts: np.ndarray) -> None:
+        for i, s, start in zip(idx, seeds, starts, strict=True):
+            obs, _ = self.tasks[i].reset(int(s), start=str(start))
             self.obs[i] = obs
             self.info[i] = 0.0
 
@@ -93,12 +94,22 @@ class BatchedAssemblyEnv(EnvBase):
             mask = np.ones(self.num_envs, dtype=bool)
         idx = np.flatnonzero(mask)
         seeds = self.seed_rng.integers(0, 2**31 - 1, size=idx.size)  # drawn in env order: deterministic
-        in_hand = self.seed_rng.random(idx.size) < self.in_hand_starts if self.in_hand_starts > 0 else np.zeros(idx.size, dtype=bool)
-        by_chunk = [(idx[m], seeds[m], in_hand[m]) for m in (np.isin(idx, c) for c in self.chunks)]
+        starts = self._draw_starts(idx.size)
+        by_chunk = [(idx[m], seeds[m], starts[m]) for m in (np.isin(idx, c) for c in self.chunks)]
         self._map(lambda args: self._reset_some(*args), by_chunk)
         self.term[:] = False
         self.trunc[:] = False
         return self._out(reward=False)
+
+    def _draw_starts(self, n: int) -> np.ndarray:
+        """Each reset's start kind (AssemblyTask.reset): one uniform draw per reset against the curricula's
+        cumulative fractions, the rest pick; no draw without a curriculum (the seeds stay those of older runs)."""
+        fractions = self.start_fractions
+        if sum(fractions.values()) <= 0:
+            return np.full(n, "pick")
+        u = self.seed_rng.random(n)
+        edges = np.cumsum(list(fractions.values()))
+        return np.array([*fractions, "pick"])[np.searchsorted(edges, u, side="right")]
 
     def _step_some(self, idx: np.ndarray, actions: np.ndarray) -> None:
         for i in idx:

@@ -25,6 +25,9 @@ from nasra.task.metrics import ContactMeter, tilt_deg
 from nasra.task.uncertainty import PushSchedule, randomize_part, trial_streams
 
 N_ARM = 6
+START_KINDS = ("pick", "in_hand", "over_seat")  # AssemblyTask.reset's start: the trial's own, or a training curriculum's
+OVER_SEAT_RADIUS = 0.06  # m: an over_seat start puts the held part's base within this of the seat axis (uniform on the disc)
+OVER_SEAT_HEIGHT = (0.045, 0.10)  # m above the seat: clear of the tallest seat feature (the 3.5 cm pin)
 
 
 @dataclass
@@ -95,9 +98,10 @@ class AssemblyTask:
         self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
-    def reset(self, seed: int, in_hand: bool = False) -> tuple[np.ndarray, dict]:
-        """A new episode from trial seed `seed`; in_hand (training curricula only, never an evaluation):
-        it starts with the part already grasped at its pick pose (see _grasp_at_start)."""
+    def reset(self, seed: int, start: str = "pick") -> tuple[np.ndarray, dict]:
+        """A new episode from trial seed `seed`. start (START_KINDS): pick, the trial as drawn (every evaluation);
+        the training curricula in_hand, the part already grasped at its pick pose (_grasp_at_start), or
+        over_seat, grasped and then carried, hand and all, to a random point above its seat (_move_over_seat)."""
         cfg = self.cfg
         self.seed = seed
         scene, self.noise_rng, push_rng = trial_streams(seed)
@@ -126,8 +130,12 @@ class AssemblyTask:
         mujoco.mj_forward(m, d)
         self.step_count = 0
         self.prev_action = np.zeros(self.n_action)
-        if in_hand:
+        if start not in START_KINDS:
+            raise ValueError(f"start must be one of {START_KINDS}, got {start!r}")
+        if start != "pick":
             self._grasp_at_start()
+        if start == "over_seat":
+            self._move_over_seat(np.random.default_rng([seed, 0x5EA7]))
         if self.perception is not None:
             self.perception.reset(m, d, seed, self.cell.geometry)
         self.seated_since: float | None = None
@@ -140,7 +148,7 @@ class AssemblyTask:
         self.jac = np.zeros((6, m.nv))
         self.meter.attach(d)
         self.seat_at_release = 0.0 if self.reach_only else self.seat_term_distance()
-        fingers = self.meter.fingers_on_part() if in_hand else 0
+        fingers = self.meter.fingers_on_part() if start != "pick" else 0
         self.held = self.ever_held = fingers >= 2
         self.grasped = fingers >= self.cfg.reward.grasp_fingers
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
@@ -163,6 +171,33 @@ class AssemblyTask:
             self.open_loop.run(m, d)
         d.time = 0.0
         self.prev_action = np.array([0.0] * N_ARM + [1.0] * (self.n_action - N_ARM))
+
+    def _move_over_seat(self, rng: np.random.Generator, settle_steps: int = 4) -> None:
+        """After _grasp_at_start: the arm put by IK where the held part's base is at a random point above its seat
+        (within OVER_SEAT_RADIUS of the axis, OVER_SEAT_HEIGHT above it; the tool's rotation kept), the part put
+        back where it sat in the hand, velocities zero, then settle_steps control steps with the arm still and the
+        grip closed. The clock restarts at zero. Only a curriculum's start: the move is a teleport, not a carry."""
+        m, d, ids = self.model, self.data, self.ids
+        tcp, rot = d.site_xpos[ids.tcp].copy(), d.site_xmat[ids.tcp].reshape(3, 3).copy()
+        part = d.xpos[ids.part_body].copy()
+        in_hand_pos = rot.T @ (part - tcp)  # the part in the tool frame
+        in_hand_quat = _mul_quat(_conj_quat(_mat_quat(rot)), d.xquat[ids.part_body])
+        radius, angle = OVER_SEAT_RADIUS * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi)
+        goal = self.cell.seat_pos + np.array([radius * np.cos(angle), radius * np.sin(angle), rng.uniform(*OVER_SEAT_HEIGHT)])
+        d.qpos[:N_ARM] = ArmKinematics(m).solve(d.qpos[:N_ARM], goal + tcp - part, rot, iters=100)
+        mujoco.mj_kinematics(m, d)
+        tcp, rot = d.site_xpos[ids.tcp].copy(), d.site_xmat[ids.tcp].reshape(3, 3).copy()
+        qa = ids.part_qpos
+        d.qpos[qa : qa + 3] = tcp + rot @ in_hand_pos
+        d.qpos[qa + 3 : qa + 7] = _mul_quat(_mat_quat(rot), in_hand_quat)
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        hi = self.alpha_range[1]
+        for _ in range(settle_steps):
+            self.drive.apply(d, hi, 1.0)
+            self.servo.command_velocity(d, np.zeros(N_ARM))
+            self.open_loop.run(m, d)
+        d.time = 0.0
 
     def close(self) -> None:
         """Free the perception's GL context (rendering perceptions); the task can still step, not render."""
@@ -439,3 +474,19 @@ class _Ids:
 def _yaw(quat: np.ndarray) -> float:
     w, x, y, z = quat
     return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def _mat_quat(rot: np.ndarray) -> np.ndarray:
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, rot.ravel())
+    return quat
+
+
+def _conj_quat(quat: np.ndarray) -> np.ndarray:
+    return quat * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def _mul_quat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, np.ascontiguousarray(a), np.ascontiguousarray(b))
+    return out

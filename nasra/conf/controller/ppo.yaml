@@ -45,3 +45,5 @@ hparams:               # training (schema: nasra.config.PPOConfig)
                                # before 2026-12-19; its clones blur the gripper's decisions, reports/README.md session 25)
   critic_warmup_iters: 0       # first iterations that fit only the critic (keeps a cloned actor while the value catches up)
   in_hand_starts: 0.0          # curriculum: fraction of training episodes that start with the part grasped (evaluation: never)
+  over_seat_starts: 0.0        # curriculum: fraction that start with the part held 4.5-10 cm above its seat, within 6 cm of its axis
+                               # (a teleport after an in-hand grasp: the last stage practised from its own start; evaluation: never)
