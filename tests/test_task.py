@@ -343,8 +343,9 @@ def test_over_seat_start_holds_the_part_above_its_seat_as_the_hand_held_it():
     with pytest.raises(ValueError, match="start must be one of"):
         task.reset(0, start="on_seat")
     env = BatchedAssemblyEnv(cfg, 12, seed=0, in_hand_starts=0.25, over_seat_starts=0.5)
-    env.reset()
+    starts = env.reset()["start"].squeeze(-1).tolist()  # START_KINDS indices: 0 pick, 1 in_hand, 2 over_seat
     near_seat = [t.seat_distance() < 0.12 for t in env.tasks]  # the pick area lies farther from every seat
+    assert near_seat == [k == 2 for k in starts]
     held = [t.held for t in env.tasks]
     assert 0 < sum(near_seat) < sum(held) < 12  # over-seat starts are held; in-hand starts held away from the seat
     assert all(h for n, h in zip(near_seat, held, strict=True) if n)

@@ -17,10 +17,10 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from nasra.config import NasraConfig
-from nasra.task.assembly import AssemblyTask, action_scale
+from nasra.task.assembly import START_KINDS, AssemblyTask, action_scale
 from nasra.task.assembly import action_dim as cfg_action_dim
 
-INFO_KEYS = ("success", "collision_force", "alpha", "held")
+INFO_KEYS = ("success", "collision_force", "alpha", "held", "start")  # start: the episode's START_KINDS index
 JOBS_PER_THREAD = 4
 
 
@@ -86,6 +86,7 @@ class BatchedAssemblyEnv(EnvBase):
             obs, _ = self.tasks[i].reset(int(s), start=str(start))
             self.obs[i] = obs
             self.info[i] = 0.0
+            self.info[i, -1] = START_KINDS.index(start)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         if tensordict is not None and "_reset" in tensordict.keys():
@@ -119,7 +120,7 @@ class BatchedAssemblyEnv(EnvBase):
             self.reward[i, 0] = r
             self.term[i, 0] = term
             self.trunc[i, 0] = trunc
-            self.info[i] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
+            self.info[i, :-1] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict["action"].detach().numpy().astype(np.float64) * self.scale

@@ -111,7 +111,7 @@ def fix_log_std(actor: ProbabilisticActor, log_std: float) -> None:
 def mean_log_std(actor: ProbabilisticActor) -> float | None:
     """The mean over dimensions of PPO's state-independent log scale; None for an actor without one (SAC's)."""
     scales = [m.state_independent_scale for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
-    return float(scales[0].mean()) if scales else None
+    return float(scales[0].detach().mean()) if scales else None
 
 
 def make_critic(obs_dim: int, hidden: list[int], latent: tuple[int, ...] | None = None) -> ValueOperator:

@@ -27,7 +27,7 @@ from nasra.rl.models import fix_log_std, make_actor, mean_log_std, set_initial_a
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
 from nasra.steal import StealMeter
-from nasra.task.assembly import action_dim, obs_layout
+from nasra.task.assembly import START_KINDS, action_dim, obs_layout
 
 DONE_MARKER = "finished"
 SNAPSHOTS = "policies"  # run_dir/policies/policy_<frames>.pt at every deterministic evaluation
@@ -345,6 +345,10 @@ def batch_metrics(data: TensorDict) -> dict[str, float]:
         out["train/success_rate"] = float(nxt["success"][done].mean())
         out["train/episode_length"] = float(nxt["step_count"][done].float().mean())
         out["train/episodes"] = float(done.sum())
+        start = nxt["start"].squeeze(-1)[done]
+        for k, kind in enumerate(START_KINDS):  # a curriculum's starts apart: pick is what the evaluations see
+            if (start == k).any():
+                out[f"train/success_rate_{kind}"] = float(nxt["success"][done][start == k].mean())
     return out
 
 
