@@ -16,9 +16,11 @@ from nasra.task.metrics import safety_index
 ALPHA_PHASES = ("approach", "transport", "insert", "release")  # AssemblyTask.phase() before success
 
 
-def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[AssemblyTask, dict], None] | None = None) -> dict:
-    """One episode of a controller on the task; returns the per-trial record (the eval's too)."""
-    obs, info = task.reset(seed)
+def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[AssemblyTask, dict], None] | None = None,
+                start: str = "pick") -> dict:  # fmt: skip
+    """One episode of a controller on the task; returns the per-trial record (the eval's too: start pick).
+    Another start (AssemblyTask.reset) only for probes of a curriculum's starts."""
+    obs, info = task.reset(seed, start=start)
     controller.reset(task, obs)
     ret, steps, term, trunc = 0.0, 0, False, False
     alpha_sum, alpha_n = dict.fromkeys(ALPHA_PHASES, 0.0), dict.fromkeys(ALPHA_PHASES, 0)

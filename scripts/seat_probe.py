@@ -3,9 +3,10 @@ the closest approach of the held part (lateral distance from the seat axis and h
 of held steps on which the part was on the table (dragged, not carried) and where the part ended; then medians
 by part kind:
 
-    MUJOCO_GL=egl python scripts/seat_probe.py 24 controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
+    MUJOCO_GL=egl python scripts/seat_probe.py 24 [--start over_seat] controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
 
-Trials are eval.seed + 0..n-1, run as `nasra eval` runs them.
+Trials are eval.seed + 0..n-1, run as `nasra eval` runs them; --start in_hand or over_seat begins each with a training
+curriculum's start instead (AssemblyTask.reset).
 """
 
 from __future__ import annotations
@@ -21,14 +22,14 @@ from nasra.rollout import run_episode
 from nasra.task.assembly import AssemblyTask
 
 
-def trial_row(task: AssemblyTask, controller, seed: int) -> dict:
+def trial_row(task: AssemblyTask, controller, seed: int, start: str) -> dict:
     steps = []  # held, on the table, lateral, height above the seat
 
     def record(t: AssemblyTask, info: dict) -> None:
         offset = t.data.xpos[t.ids.part_body] - t.cell.seat_pos
         steps.append((bool(info["held"]), t.meter.part_on_table(), float(np.linalg.norm(offset[:2])), float(offset[2])))
 
-    rec = run_episode(task, controller, seed, record)
+    rec = run_episode(task, controller, seed, record, start=start)
     s = np.array(steps, dtype=float)
     held = s[:, 0] > 0
     row = {"seed": seed, "kind": task.cell.part.kind, "success": rec["success"], "held_steps": int(held.sum())}
@@ -39,9 +40,12 @@ def trial_row(task: AssemblyTask, controller, seed: int) -> dict:
 
 
 def main(n: int, overrides: list[str]) -> None:
+    start = "pick"
+    if overrides[:1] == ["--start"]:
+        start, overrides = overrides[1], overrides[2:]
     cfg = compose_config("eval", overrides)
     task, controller = AssemblyTask(cfg), make_controller(cfg)
-    rows = pd.DataFrame([trial_row(task, controller, cfg.eval.seed + i) for i in range(n)])
+    rows = pd.DataFrame([trial_row(task, controller, cfg.eval.seed + i, start) for i in range(n)])
     pd.set_option("display.width", 200)
     print(rows.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     print("\nmedians by part kind (trials in which the part was held):")
@@ -51,5 +55,5 @@ def main(n: int, overrides: list[str]) -> None:
 
 if __name__ == "__main__":
     if len(sys.argv) < 2 or not sys.argv[1].isdigit():
-        sys.exit("usage: python scripts/seat_probe.py <trials> [eval overrides ...]")
+        sys.exit("usage: python scripts/seat_probe.py <trials> [--start in_hand|over_seat] [eval overrides ...]")
     main(int(sys.argv[1]), sys.argv[2:])
