@@ -19,7 +19,7 @@ import pandas as pd
 from nasra.cli import compose_config
 from nasra.control import make_controller
 from nasra.rollout import run_episode
-from nasra.task.assembly import AssemblyTask
+from nasra.task.assembly import START_KINDS, AssemblyTask
 
 
 def trial_row(task: AssemblyTask, controller, seed: int, start: str) -> dict:
@@ -39,9 +39,16 @@ def trial_row(task: AssemblyTask, controller, seed: int, start: str) -> dict:
     return row | {"final_lateral_cm": 100 * s[-1, 2], "final_height_cm": 100 * s[-1, 3]}
 
 
+def _bad_input(message: str) -> None:
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
 def main(n: int, overrides: list[str]) -> None:
     start = "pick"
     if overrides[:1] == ["--start"]:
+        if len(overrides) < 2 or overrides[1] not in START_KINDS:
+            _bad_input(f"--start: one of {', '.join(START_KINDS)}")
         start, overrides = overrides[1], overrides[2:]
     cfg = compose_config("eval", overrides)
     task, controller = AssemblyTask(cfg), make_controller(cfg)
@@ -55,5 +62,5 @@ def main(n: int, overrides: list[str]) -> None:
 
 if __name__ == "__main__":
     if len(sys.argv) < 2 or not sys.argv[1].isdigit():
-        sys.exit("usage: python scripts/seat_probe.py <trials> [--start in_hand|over_seat] [eval overrides ...]")
+        _bad_input("usage: python scripts/seat_probe.py <trials> [--start in_hand|over_seat] [eval overrides ...]")
     main(int(sys.argv[1]), sys.argv[2:])

@@ -3,7 +3,8 @@
     python scripts/train_curves.py reports/held_fraction.png 9546fa68=grasp_fingers=3 edd665d3=grasp_term=both_stages \
         [--metric train/held_fraction] [--bin 100000] [logger.tracking_uri=...]
 
-Each RUN=LABEL names a training run by its MLflow id (a unique prefix will do). Per run, the metric's iterations are
+Each RUN=LABEL names a training run by its MLflow id (a unique prefix will do); RUN@METRIC=LABEL plots another metric
+of it (e.g. 28f2abdf@train/success_rate_over_seat=over-seat 28f2abdf@train/success_rate_pick=pick). Per run, the metric's iterations are
 averaged over bins of --bin frames (the raw series is noisy: one value per 4 096-frame batch); the figure shows one
 line per run, and the table printed to stdout has a column per run (the bin's upper edge in frames, then its mean).
 """
@@ -57,11 +58,15 @@ def main(argv: list[str]) -> None:
 
     client = MlflowClient(tracking_uri(cfg.logger))
     curves = {}
+    metrics = set()
     for pair in pairs:
         prefix, name = pair.split("=", 1)
-        steps, values = _history(client, _run_id(client, prefix), args.metric)
+        prefix, _, metric = prefix.partition("@")
+        metric = metric or args.metric
+        metrics.add(metric)
+        steps, values = _history(client, _run_id(client, prefix), metric)
         if not len(steps):
-            raise UserError(f"run {prefix}: no {args.metric} in the store")
+            raise UserError(f"run {prefix}: no {metric} in the store")
         curves[name] = binned(steps, values, args.bin)
 
     import matplotlib
@@ -73,7 +78,7 @@ def main(argv: list[str]) -> None:
     for name, (x, y) in curves.items():
         ax.plot(x, y, marker="o", ms=3, label=name)
     ax.set_xlabel("training frames")
-    ax.set_ylabel(f"{args.metric} (mean per {args.bin:,} frames)")
+    ax.set_ylabel(f"{metrics.pop() if len(metrics) == 1 else 'metric'} (mean per {args.bin:,} frames)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.savefig(args.out, dpi=130)
