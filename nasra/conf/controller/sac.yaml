@@ -35,3 +35,5 @@ hparams:               # training (schema: nasra.config.SACConfig)
   bc_lr: 1.0e-3                # bc: Adam learning rate of the cloning
   bc_batch: 512                # bc: minibatch size of the cloning
   critic_warmup_iters: 0       # first update rounds that fit only the critics (keeps a cloned actor meanwhile)
+  in_hand_starts: 0.0          # curriculum: fraction of training episodes that start with the part grasped (evaluation: never)
+  over_seat_starts: 0.0        # curriculum: fraction that start with the part held 4.5-10 cm above its seat (evaluation: never)
