@@ -342,13 +342,14 @@ def batch_metrics(data: TensorDict) -> dict[str, float]:
     }
     if done.any():
         out["train/episode_reward"] = float(nxt["episode_reward"][done].mean())
-        out["train/success_rate"] = float(nxt["success"][done].mean())
+        success = nxt["success"].squeeze(-1)[done]
+        out["train/success_rate"] = float(success.mean())
         out["train/episode_length"] = float(nxt["step_count"][done].float().mean())
         out["train/episodes"] = float(done.sum())
         start = nxt["start"].squeeze(-1)[done]
         for k, kind in enumerate(START_KINDS):  # a curriculum's starts apart: pick is what the evaluations see
             if (start == k).any():
-                out[f"train/success_rate_{kind}"] = float(nxt["success"][done][start == k].mean())
+                out[f"train/success_rate_{kind}"] = float(success[start == k].mean())
     return out
 
 

@@ -181,7 +181,7 @@ class AssemblyTask:
         tcp, rot = d.site_xpos[ids.tcp].copy(), d.site_xmat[ids.tcp].reshape(3, 3).copy()
         part = d.xpos[ids.part_body].copy()
         in_hand_pos = rot.T @ (part - tcp)  # the part in the tool frame
-        in_hand_quat = _mul_quat(_conj_quat(_mat_quat(rot)), d.xquat[ids.part_body])
+        in_hand_rot = rot.T @ d.xmat[ids.part_body].reshape(3, 3)
         radius, angle = OVER_SEAT_RADIUS * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi)
         goal = self.cell.seat_pos + np.array([radius * np.cos(angle), radius * np.sin(angle), rng.uniform(*OVER_SEAT_HEIGHT)])
         d.qpos[:N_ARM] = ArmKinematics(m).solve(d.qpos[:N_ARM], goal + tcp - part, rot, iters=100)
@@ -189,7 +189,7 @@ class AssemblyTask:
         tcp, rot = d.site_xpos[ids.tcp].copy(), d.site_xmat[ids.tcp].reshape(3, 3).copy()
         qa = ids.part_qpos
         d.qpos[qa : qa + 3] = tcp + rot @ in_hand_pos
-        d.qpos[qa + 3 : qa + 7] = _mul_quat(_mat_quat(rot), in_hand_quat)
+        mujoco.mju_mat2Quat(d.qpos[qa + 3 : qa + 7], (rot @ in_hand_rot).ravel())
         d.qvel[:] = 0.0
         mujoco.mj_forward(m, d)
         hi = self.alpha_range[1]
@@ -474,19 +474,3 @@ class _Ids:
 def _yaw(quat: np.ndarray) -> float:
     w, x, y, z = quat
     return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-
-
-def _mat_quat(rot: np.ndarray) -> np.ndarray:
-    quat = np.empty(4)
-    mujoco.mju_mat2Quat(quat, rot.ravel())
-    return quat
-
-
-def _conj_quat(quat: np.ndarray) -> np.ndarray:
-    return quat * np.array([1.0, -1.0, -1.0, -1.0])
-
-
-def _mul_quat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out = np.empty(4)
-    mujoco.mju_mulQuat(out, np.ascontiguousarray(a), np.ascontiguousarray(b))
-    return out
