@@ -408,11 +408,12 @@ def test_the_tcp_floor_stops_a_straight_descent_where_the_open_tips_clear_the_ta
     assert jac[2, :6] @ qd_up > 0.0 and task.command_from_action(up).qd == pytest.approx(qd_up)  # a rising TCP: untouched
 
 
-@pytest.mark.parametrize("failure", ["end", "absorbing"])
-def test_a_failure_is_charged_for_the_steps_left_only_when_absorbing(failure):
-    """reward.failure=absorbing: the step that knocks the part off the table also pays its R_task for every
-    step left to the horizon, so failing early never pays; end: Eq. 1 of that step alone."""
-    task = AssemblyTask(compose_config("sim", [f"reward.failure={failure}", "noise=off", "perturbation=off"]))
+@pytest.mark.parametrize(("failure", "precision"), [("end", 0.0), ("absorbing", 0.0), ("absorbing", 2.0)])
+def test_a_failure_is_charged_for_the_steps_left_only_when_absorbing(failure, precision):
+    """reward.failure=absorbing: the step that knocks the part off the table also pays its distance cost (w1 R_task,
+    and the seat-precision cost when on) for every step left to the horizon, so failing early never pays; end: the
+    step's reward alone."""
+    task = AssemblyTask(compose_config("sim", [f"reward.failure={failure}", f"reward.seat_precision={precision}", "noise=off", "perturbation=off"]))
     task.reset(seed=1)
     hold = np.r_[np.zeros(6), 0.0]
     for _ in range(5):
@@ -421,7 +422,30 @@ def test_a_failure_is_charged_for_the_steps_left_only_when_absorbing(failure):
     task.data.qpos[qa : qa + 3] = [3.0, 0.0, 0.5]  # beyond the table's edge
     _, r, terminated, _, info = task.step(task.command_from_action(hold))
     assert terminated and info["failure_reason"] == "part_off_table"
-    eq1 = rewards.total(dataclasses.replace(task.cfg.reward, failure="end"), {k: info[f"reward_{k}"] for k in ("task", "collision", "smoothness", "success", "hold_shaping")})
+    keys = ("task", "collision", "smoothness", "success", "hold_shaping") + (("precision",) if precision else ())
+    step_reward = rewards.total(dataclasses.replace(task.cfg.reward, failure="end"), {k: info[f"reward_{k}"] for k in keys})
     steps_left = task.max_steps - 6
-    assert info["reward_task"] < -2.0 and info["reward_absorbing"] == pytest.approx(info["reward_task"] * steps_left)
-    assert r == pytest.approx(eq1 + (task.cfg.reward.w1 * info["reward_absorbing"] if failure == "absorbing" else 0.0))
+    per_step = task.cfg.reward.w1 * info["reward_task"] + precision * info.get("reward_precision", 0.0)
+    assert info["reward_task"] < -2.0 and info["reward_absorbing"] == pytest.approx(per_step * steps_left)
+    assert precision == 0.0 or info["reward_precision"] == pytest.approx(-1.0)  # far from the seat: the flat end
+    assert r == pytest.approx(step_reward + (info["reward_absorbing"] if failure == "absorbing" else 0.0))
+
+
+def test_seat_precision_is_steep_at_the_seat_and_flat_far_from_it():
+    """reward.seat_precision: -tanh(d / scale) of R_task's seat distance, added to the step reward with its weight. Its
+    last centimetre to the seat pays over 20x the centimetre from 20 to 21 cm (R_task's linear distance: the same);
+    from an over-seat start it is the seat distance the task reports, and the step reward carries it."""
+    assert rewards.precision_term(0.0, 0.05) == 0.0 and rewards.precision_term(0.05, 0.05) == pytest.approx(-np.tanh(1.0))
+    last_cm = rewards.precision_term(0.0, 0.05) - rewards.precision_term(0.01, 0.05)
+    far_cm = rewards.precision_term(0.20, 0.05) - rewards.precision_term(0.21, 0.05)
+    assert last_cm > 20 * far_cm > 0
+    cfg = compose_config("sim", ["reward.seat_precision=2", "reward.seat_approach_height=0.04", "noise=off", "perturbation=off"])
+    task = AssemblyTask(cfg)
+    task.reset(0, start="over_seat")
+    hold = np.r_[np.zeros(6), 1.0]
+    for _ in range(3):
+        _, r, *_, info = task.step(task.command_from_action(hold))
+        assert info["held"]
+        assert info["reward_precision"] == pytest.approx(-np.tanh(task.seat_term_distance() / 0.05))
+        plain = rewards.total(dataclasses.replace(cfg.reward, seat_precision=0.0), {k[7:]: v for k, v in info.items() if k.startswith("reward_") and k != "reward_precision"})
+        assert r == pytest.approx(plain + 2 * info["reward_precision"]) and -1.0 < info["reward_precision"] < -0.5

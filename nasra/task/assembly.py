@@ -300,7 +300,9 @@ class AssemblyTask:
             "success": rewards.success_term(success),
             "hold_shaping": rewards.hold_shaping(grasped_before, self.grasped, terminated),
         }
-        terms["absorbing"] = rewards.absorbing_term(terms["task"], self.max_steps - self.step_count, bool(failure))
+        if rw.seat_precision > 0:
+            terms["precision"] = rewards.precision_term(seat_distance, rw.seat_precision_scale)
+        terms["absorbing"] = rewards.absorbing_term(rewards.distance_cost(rw, terms), self.max_steps - self.step_count, bool(failure))
         reward = rewards.total(rw, terms)
         self.prev_action = action
         obs = self._observe() if not diverged else np.zeros(self.layout.dim)

@@ -1,7 +1,7 @@
 """Eq. 1 of the paper, one small function per term:
 R = w1 * R_task - w2 * ||F_col||^2 - w3 * ||delta a||^2 + w4 * I_success,
-plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly) and an optional
-linear collision charge (collision_linear, default 0)."""
+plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly), an optional
+linear collision charge (collision_linear, default 0) and an optional seat-precision cost (seat_precision, default 0)."""
 
 from __future__ import annotations
 
@@ -34,6 +34,14 @@ def seat_path_distance(part: np.ndarray, seat: np.ndarray, approach_height: floa
     return float(np.linalg.norm(part - above)) + approach_height
 
 
+def precision_term(seat_distance: float, scale: float) -> float:
+    """-tanh(d / scale) of R_task's seat distance d (reward.seat_precision, not in Eq. 1): about -1 (flat) farther than
+    a few scales from the seat, steep within one. R_task is linear in d, so the last centimetres of the insertion earn
+    as little per metre as the carry does; this cost is 1/scale per metre steep at the seat (robosuite's reaching
+    reward 1 - tanh(10 d) has this shape)."""
+    return -float(np.tanh(seat_distance / scale))
+
+
 def collision_term(collision_force: float) -> float:
     """||F_col||^2 of the (filtered) collision force over the control step, N^2."""
     return collision_force**2
@@ -57,15 +65,22 @@ def hold_shaping(held_before: bool, held_after: bool, terminal: bool) -> float:
     return (0.0 if terminal else float(held_after)) - float(held_before)
 
 
-def absorbing_term(task: float, steps_left: int, failed: bool) -> float:
-    """R_task of the failure step once for each control step left to the horizon: the failure as an absorbing
-    state whose R_task stays what it was. R_task is negative at every step, so when an episode's rewards
-    simply stop at a failure, knocking the part off the table early pays (reward.failure=end)."""
-    return task * steps_left if failed else 0.0
+def absorbing_term(distance_cost: float, steps_left: int, failed: bool) -> float:
+    """The failure step's distance cost (w1 * R_task, plus the seat-precision cost when it is on) once for each
+    control step left to the horizon: the failure as an absorbing state whose distance stays what it was. That cost
+    is negative at every step, so when an episode's rewards simply stop at a failure, knocking the part off the
+    table early pays (reward.failure=end)."""
+    return distance_cost * steps_left if failed else 0.0
+
+
+def distance_cost(w: RewardConfig, terms: dict[str, float]) -> float:
+    """w1 * R_task plus the seat-precision cost: the part of a step's reward that measures where the part is."""
+    return w.w1 * terms["task"] + w.seat_precision * terms.get("precision", 0.0)
 
 
 def total(w: RewardConfig, terms: dict[str, float]) -> float:
     eq1 = w.w1 * terms["task"] - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
-    absorbing = w.w1 * terms.get("absorbing", 0.0) if w.failure == "absorbing" else 0.0
+    absorbing = terms.get("absorbing", 0.0) if w.failure == "absorbing" else 0.0
     linear = w.collision_linear * terms.get("collision_linear", 0.0)
-    return eq1 - linear + w.hold_potential * terms["hold_shaping"] + absorbing
+    precision = w.seat_precision * terms.get("precision", 0.0)
+    return eq1 - linear + precision + w.hold_potential * terms["hold_shaping"] + absorbing
