@@ -12,6 +12,7 @@ from nasra.cli import main
 from nasra.rl import checkpoint
 from nasra.rl.models import make_actor, set_initial_alpha
 from nasra.rl.ppo import LR_BOUNDS, adapted_lr
+from nasra.rl.train import batch_metrics
 
 SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
 
@@ -245,3 +246,26 @@ def test_ppo_learns_the_reach_variant(tmp_path):
     first, last = sum(rewards[:2]) / 2, sum(rewards[-2:]) / 2
     # measured: about -18 at the start and -6 to -8 after 24-30 k frames (distance to the target shrinks)
     assert last > first + 4.0, rewards
+
+
+def test_batch_metrics_split_the_finished_episodes_by_their_start():
+    """Success rates and episode counts per kind of start, over the episodes that ended in the batch only (a step that
+    is not done says nothing about success); held and alpha statistics over every step."""
+    from tensordict import TensorDict
+
+    done = torch.tensor([1, 0, 1, 1, 1, 0], dtype=torch.bool)  # six steps, four episode ends
+    success = torch.tensor([1.0, 1.0, 0.0, 1.0, 0.0, 1.0])  # the env's info entries are floats
+    start = torch.tensor([0.0, 0.0, 2.0, 2.0, 2.0, 1.0])  # START_KINDS: pick, in_hand, over_seat
+    held = torch.tensor([0.0, 1.0, 1.0, 1.0, 0.0, 1.0])
+    action = torch.zeros(6, 7)
+    action[:, 6] = torch.tensor([0.1, 0.9, 0.7, 0.5, 0.3, 0.8])
+    col = lambda t: t.unsqueeze(-1)  # noqa: E731
+    nxt = {"done": col(done), "success": col(success), "start": col(start), "held": col(held), "collision_force": col(torch.ones(6)),
+           "episode_reward": col(torch.arange(6.0)), "step_count": col(torch.full((6,), 10))}  # fmt: skip
+    out = batch_metrics(TensorDict({"action": action, "next": TensorDict(nxt, [6])}, [6]))
+    assert out["train/episodes"] == 4 and out["train/success_rate"] == pytest.approx(0.5)
+    assert out["train/success_rate_pick"] == 1.0 and out["train/episodes_pick"] == 1
+    assert out["train/success_rate_over_seat"] == pytest.approx(1 / 3) and out["train/episodes_over_seat"] == 3
+    assert "train/success_rate_in_hand" not in out  # its one step did not end an episode
+    assert out["train/episode_reward"] == pytest.approx((0 + 2 + 3 + 4) / 4)
+    assert out["train/held_fraction"] == pytest.approx(4 / 6) and out["train/alpha_held"] == pytest.approx((0.9 + 0.7 + 0.5 + 0.8) / 4)

@@ -350,6 +350,7 @@ def batch_metrics(data: TensorDict) -> dict[str, float]:
         for k, kind in enumerate(START_KINDS):  # a curriculum's starts apart: pick is what the evaluations see
             if (start == k).any():
                 out[f"train/success_rate_{kind}"] = float(success[start == k].mean())
+                out[f"train/episodes_{kind}"] = float((start == k).sum())
     return out
 
 
