@@ -301,6 +301,7 @@ class PPOConfig(TrainConfig):
     critic_coeff: float = 0.5
     desired_kl: float | None = None  # None: constant lr (the paper); a KL: lr adapted per epoch toward it (rsl_rl's schedule)
     bc_anchor: float = 0.0  # init=bc: weight of the demonstrations' NLL added to every minibatch's PPO loss (0: none)
+    gripper_log_std: float | None = None  # None: as init_log_std (or the warm start's); a value: the log std (before tanh) of the gripper entries (alpha, and closure if decoupled) at a run's start, learned after: a mode near a bound squashes their spread against it
     fixed_log_std: float | None = None  # warm starts: the actor's log std (before tanh) set to this and frozen, so PPO moves only the mode
     log_std_final: float | None = None  # None: the log std is learned; a value: not learned, but on a line from init_log_std to this
     log_std_decay_frames: list[int] = field(default_factory=lambda: [0, 2_000_000])  # ... between these frame counts (held after)
@@ -449,6 +450,8 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
                "fixes the exploration of a warm-started actor: needs init=bc or init=policy")  # fmt: skip
         _check(hp.fixed_log_std is None or hp.log_std_final is None, "controller.hparams.log_std_final",
                "a scheduled log std and fixed_log_std exclude each other: set one")  # fmt: skip
+        _check(hp.gripper_log_std is None or (hp.fixed_log_std is None and hp.log_std_final is None), "controller.hparams.gripper_log_std",
+               "fixed_log_std and log_std_final set every entry's log std: use one of them or gripper_log_std")  # fmt: skip
         start_end = list(hp.log_std_decay_frames)
         _check(len(start_end) == 2 and 0 <= start_end[0] < start_end[1], "controller.hparams.log_std_decay_frames",
                f"[start, end] frame counts with 0 <= start < end, got {start_end}")  # fmt: skip

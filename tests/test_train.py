@@ -7,10 +7,12 @@ import mlflow
 import pandas as pd
 import pytest
 import torch
+from tensordict import TensorDict
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from nasra.cli import main
 from nasra.rl import checkpoint
-from nasra.rl.models import make_actor, set_initial_alpha
+from nasra.rl.models import make_actor, set_gripper_log_std, set_initial_alpha
 from nasra.rl.ppo import LR_BOUNDS, adapted_lr
 from nasra.rl.train import batch_metrics
 
@@ -251,8 +253,6 @@ def test_ppo_learns_the_reach_variant(tmp_path):
 def test_batch_metrics_split_the_finished_episodes_by_their_start():
     """Success rates and episode counts per kind of start, over the episodes that ended in the batch only (a step that
     is not done says nothing about success); held and alpha statistics over every step."""
-    from tensordict import TensorDict
-
     done = torch.tensor([1, 0, 1, 1, 1, 0], dtype=torch.bool)  # six steps, four episode ends
     success = torch.tensor([1.0, 1.0, 0.0, 1.0, 0.0, 1.0])  # the env's info entries are floats
     start = torch.tensor([0.0, 0.0, 2.0, 2.0, 2.0, 1.0])  # START_KINDS: pick, in_hand, over_seat
@@ -269,3 +269,27 @@ def test_batch_metrics_split_the_finished_episodes_by_their_start():
     assert "train/success_rate_in_hand" not in out  # its one step did not end an episode
     assert out["train/episode_reward"] == pytest.approx((0 + 2 + 3 + 4) / 4)
     assert out["train/held_fraction"] == pytest.approx(4 / 6) and out["train/alpha_held"] == pytest.approx((0.9 + 0.7 + 0.5 + 0.8) / 4)
+
+
+def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, capsys):
+    """A mode of alpha near its bound (0.03) with log std -1.2: tanh squashes every sample under 0.5 (no sample closes
+    the hand); gripper_log_std=0 spreads alpha's samples past 0.5 again and leaves the joints' scale as it was. In a run
+    it is set at the start and then learned; with a scheduled log std (which sets every entry) it is refused in one line."""
+    actor = make_actor(10, 7, [16], init_log_std=-1.2)
+    set_initial_alpha(actor, 7, 0.03)
+    obs = TensorDict(observation=torch.zeros(4000, 10), batch_size=[4000])
+    torch.manual_seed(0)
+    def sample() -> torch.Tensor:
+        with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
+            return actor(obs.clone())["action"][:, 6]
+
+    assert sample().std() > 0.003 and (sample() > 0.5).float().mean() == 0.0  # spread, but all of it under 0.5
+    set_gripper_log_std(actor, 0.0)
+    assert (sample() > 0.5).float().mean() > 0.05
+    run_dir = train(tmp_path, "g", "controller.hparams.gripper_log_std=0.0", "controller.hparams.total_frames=1024")
+    scale = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]
+    assert torch.allclose(scale[:6], torch.full((6,), -1.0), atol=0.05) and abs(float(scale[6])) < 0.05
+    assert not torch.equal(scale, torch.tensor([-1.0] * 6 + [0.0]))  # learned: the updates moved it
+    with pytest.raises(SystemExit) as exc:
+        train(tmp_path, "bad", "controller.hparams.gripper_log_std=0.0", "controller.hparams.log_std_final=-3.0")
+    assert exc.value.code == 2 and "gripper_log_std" in capsys.readouterr().err

@@ -108,6 +108,15 @@ def fix_log_std(actor: ProbabilisticActor, log_std: float) -> None:
     scale.state_independent_scale.requires_grad_(False)
 
 
+def set_gripper_log_std(actor: ProbabilisticActor, log_std: float) -> None:
+    """Set PPO's state-independent log scale of the gripper entries (action 6:) to log_std, still learned. Where the
+    alpha mode sits near a bound, tanh squashes a small spread against it, so no sample closes (or opens) the hand
+    (reports/README.md, session 37); a wider spread there samples both again."""
+    (scale,) = [m for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    with torch.no_grad():
+        scale.state_independent_scale[6:].fill_(log_std)
+
+
 def mean_log_std(actor: ProbabilisticActor) -> float | None:
     """The mean over dimensions of PPO's state-independent log scale; None for an actor without one (SAC's)."""
     scales = [m.state_independent_scale for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]

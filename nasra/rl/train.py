@@ -23,7 +23,7 @@ from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, train_h
 from nasra.envs.torchrl_env import BatchedAssemblyEnv
 from nasra.perception import latent_shape
 from nasra.rl import checkpoint
-from nasra.rl.models import fix_log_std, make_actor, mean_log_std, set_initial_alpha
+from nasra.rl.models import fix_log_std, make_actor, mean_log_std, set_gripper_log_std, set_initial_alpha
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
 from nasra.steal import StealMeter
@@ -198,6 +198,8 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
     if hp.init == "policy" and resume_state is None:
         start_from_policy(actor, env, cfg, hp)
     warm = hp.init != "scratch"
+    if isinstance(hp, PPOConfig) and hp.gripper_log_std is not None and resume_state is None:
+        set_gripper_log_std(actor, hp.gripper_log_std)  # after the warm start; a resume keeps the learned value
     if isinstance(hp, PPOConfig) and hp.fixed_log_std is not None:
         fix_log_std(actor, hp.fixed_log_std)  # after the warm start and after a resume (requires_grad is not saved)
     follow_log_std_schedule(actor, hp, frames)  # after a resume too

@@ -15,6 +15,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   minibatch_size: 512          # frames per gradient step
   lr: 3.0e-4                   # Adam learning rate (the start value when desired_kl is set)
   desired_kl: null             # null: constant lr; e.g. 0.01: after each epoch lr /= 1.5 if its mean KL > 2x this, lr *= 1.5 if < 1/2 of it (1e-5..1e-2)
+  gripper_log_std: null        # null: the gripper entries start with the others' log std; e.g. 0.0: alpha's (and closure's) log std at the run's start, learned after
   fixed_log_std: null         # warm starts: null keeps the clone's fitted scale; e.g. -3.0: log std (before tanh) fixed there and frozen, PPO moves only the mode
   log_std_final: null          # null: the log std is learned (the paper); e.g. -4.0: not learned, but annealed on a line from init_log_std
   log_std_decay_frames: [0, 2000000]  # ... between these frame counts, and held at log_std_final after (exploration early, precision late)
