@@ -1,5 +1,6 @@
 """PPO training: smoke run -> checkpoint -> eval, resume, action bounds, and learning an easy variant."""
 
+import math
 import sys
 from pathlib import Path
 
@@ -8,6 +9,7 @@ import pandas as pd
 import pytest
 import torch
 from tensordict import TensorDict
+from tensordict.nn import AddStateIndependentNormalScale
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from nasra.cli import main
@@ -272,20 +274,27 @@ def test_batch_metrics_split_the_finished_episodes_by_their_start():
 
 
 def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, capsys):
-    """A mode of alpha near its bound (0.03) with log std -1.2: tanh squashes every sample under 0.5 (no sample closes
-    the hand); gripper_log_std=0 spreads alpha's samples past 0.5 again and leaves the joints' scale as it was. In a run
-    it is set at the start and then learned; with a scheduled log std (which sets every entry) it is refused in one line."""
+    """A mode of alpha near its bound (about 0.02) with log std -1.2: tanh squashes every sample under 0.5 (no sample
+    closes the hand); gripper_log_std=0 spreads alpha's samples past 0.5 again, as often as the Normal before the tanh
+    says (P(z > 0) = Phi(loc / sigma)), and leaves the joints' scale as it was. In a run it is set at the start and then
+    learned; with a scheduled log std (which sets every entry) it is refused in one line."""
+    torch.manual_seed(0)
     actor = make_actor(10, 7, [16], init_log_std=-1.2)
     set_initial_alpha(actor, 7, 0.03)
     obs = TensorDict(observation=torch.zeros(4000, 10), batch_size=[4000])
-    torch.manual_seed(0)
-    def sample() -> torch.Tensor:
-        with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
-            return actor(obs.clone())["action"][:, 6]
 
-    assert sample().std() > 0.003 and (sample() > 0.5).float().mean() == 0.0  # spread, but all of it under 0.5
+    def sample() -> tuple[torch.Tensor, float]:
+        with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
+            td = actor(obs.clone())
+        return td["action"][:, 6], 0.5 * (1 + math.erf(float(td["loc"][0, 6] / td["scale"][0, 6]) / math.sqrt(2)))
+
+    alpha, share = sample()
+    assert alpha.std() > 0.003 and (alpha > 0.5).float().mean() == 0.0 and share < 1e-6  # spread, but all of it under 0.5
     set_gripper_log_std(actor, 0.0)
-    assert (sample() > 0.5).float().mean() > 0.05
+    alpha, share = sample()
+    assert share > 0.02 and float((alpha > 0.5).float().mean()) == pytest.approx(share, abs=0.012)
+    (scale,) = [m.state_independent_scale for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    assert torch.allclose(scale[:6], torch.full((6,), -1.2)) and scale.requires_grad  # the joints' untouched; still learned
     run_dir = train(tmp_path, "g", "controller.hparams.gripper_log_std=0.0", "controller.hparams.total_frames=1024")
     scale = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]
     assert torch.allclose(scale[:6], torch.full((6,), -1.0), atol=0.05) and abs(float(scale[6])) < 0.05

@@ -37,7 +37,7 @@ def seat_path_distance(part: np.ndarray, seat: np.ndarray, approach_height: floa
 def precision_term(seat_distance: float, scale: float) -> float:
     """-tanh(d / scale) of R_task's seat distance d (reward.seat_precision, not in Eq. 1): about -1 (flat) farther than
     a few scales from the seat, steep within one. R_task is linear in d, so the last centimetres of the insertion earn
-    as little per metre as the carry does; this cost is 1/scale per metre steep at the seat (robosuite's reaching
+    as little per metre as the carry does; this cost is 1/scale per metre steep at the seat (times its weight) (robosuite's reaching
     reward 1 - tanh(10 d) has this shape)."""
     return -float(np.tanh(seat_distance / scale))
 
@@ -79,8 +79,8 @@ def distance_cost(w: RewardConfig, terms: dict[str, float]) -> float:
 
 
 def total(w: RewardConfig, terms: dict[str, float]) -> float:
-    eq1 = w.w1 * terms["task"] - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
+    """Eq. 1 (its R_task term as distance_cost, with the seat-precision cost when on) plus the optional terms."""
+    eq1 = distance_cost(w, terms) - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
     absorbing = terms.get("absorbing", 0.0) if w.failure == "absorbing" else 0.0
     linear = w.collision_linear * terms.get("collision_linear", 0.0)
-    precision = w.seat_precision * terms.get("precision", 0.0)
-    return eq1 - linear + precision + w.hold_potential * terms["hold_shaping"] + absorbing
+    return eq1 - linear + w.hold_potential * terms["hold_shaping"] + absorbing

@@ -10,7 +10,7 @@ seat_when_lifted: false  # the seat term moves only while the held part is off t
 grasp_term: first_stage  # R_task's tool-to-grasp-pose distance: first_stage (until held, the paper) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
 seat_approach_height: 0.0  # m, 0: off (the paper's straight line): outside the seat's lateral tolerance R_task's seat distance runs via the point this high above the seat (lift over the 3.5 cm pin, then down)
 grasp_fingers: 2     # fingers on the part for R_task's hand-over to the seat stage: 2 (a pinch counts) or 3 (only an enveloping grasp: a pinch, or a two-finger push, earns nothing)
-failure: absorbing   # a failure (part off the table): absorbing (R_task charged for the steps left) or end (rewards stop, the paper; with R_task < 0 every step, failing early pays)
+failure: absorbing   # a failure (part off the table): absorbing (w1 R_task, and any seat-precision cost, charged for the steps left) or end (rewards stop, the paper; with R_task < 0 every step, failing early pays)
 unheld_seat: at_release  # R_task's seat term while the part is not held: at_release (frozen at the last held step), no_gain (the worse of frozen and current: a part that falls away after a release costs; from scratch, seed 0: 0.0 % seen at 122 N mean peak, reports/README.md session 31) or current (the paper; pushing the part counts)
 seat_precision: 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / seat_precision_scale) on R_task's seat distance d: steep near the seat, where R_task's linear distance earns as little per cm as the carry
 seat_precision_scale: 0.05  # m: the precision cost is 0.76 of its weight at this distance, 0.96 at twice it
