@@ -31,8 +31,8 @@ from nasra.config import NasraConfig, TrainConfig
 def make_collector(cfg: NasraConfig, hp: TrainConfig, env, actor, seed: int, **kwargs: Any):
     """The collector of `nasra train`: kwargs are Collector's (frames_per_batch, total_frames, ...)."""
     if hp.collector.kind == "local":
-        # no auto-registered transforms: the actor is not recurrent, and torchrl 0.16 would otherwise append an
-        # InitTracker to the env (an extra "is_init" entry in every frame)
+        # no auto-registered transforms (here and in every worker's collector): the actor is not recurrent, and torchrl
+        # 0.16 would otherwise append an InitTracker to the env (an extra "is_init" entry in every frame)
         return Collector(env, actor, auto_register_policy_transforms=False, **kwargs)
     return WorkerCollection(cfg, hp, env, actor, seed, **kwargs)
 
@@ -89,13 +89,15 @@ class WorkerCollection:
         if c.kind == "ray":
             have = _ray_cpus(c)
             options = {"remote_configs": {"num_cpus": c.cpus_per_collector, "num_gpus": 0}, "collector_class": RemoteCollector,
-                       "ray_init_config": {"address": c.address}, "update_after_each_batch": True}  # fmt: skip
+                       "ray_init_config": {"address": c.address}, "update_after_each_batch": True,
+                       "collector_kwargs": {"auto_register_policy_transforms": False}}  # fmt: skip
             part, started = hp, f"collector=ray: {c.num_collectors} remote collectors x {hp.num_envs} envs on {have:g} cluster CPUs"
         else:  # sync: each batch is collected with the latest weights; the main process keeps 1 torch thread
             # atomic=False (in-place shared weights, torchrl 0.15's behaviour, named so that 0.16's default does not change it):
             # a sync collector's workers are idle while the update runs, so no batch mixes two weight versions
             options = {"collector_class": RemoteCollector, "update_at_each_batch": True, "cat_results": "stack", "num_threads": 1,
-                       "weight_sync_schemes": {"policy": SharedMemWeightSyncScheme(atomic=False)}}  # fmt: skip
+                       "weight_sync_schemes": {"policy": SharedMemWeightSyncScheme(atomic=False)},
+                       "auto_register_policy_transforms": False}  # fmt: skip
             part = dataclasses.replace(hp, num_envs=hp.num_envs // c.num_collectors, env_threads=c.env_threads or hp.env_threads)
             started = f"collector=processes: {c.num_collectors} processes x {part.num_envs} envs x {part.env_threads} env thread(s)"
         makers = [functools.partial(_remote_env, cfg, part, seed + 1_000_003 * i) for i in range(c.num_collectors)]
