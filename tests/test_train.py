@@ -9,12 +9,11 @@ import pandas as pd
 import pytest
 import torch
 from tensordict import TensorDict
-from tensordict.nn import AddStateIndependentNormalScale
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from nasra.cli import main
 from nasra.rl import checkpoint
-from nasra.rl.models import make_actor, set_gripper_log_std, set_initial_alpha
+from nasra.rl.models import log_std_parameter, make_actor, set_gripper_log_std, set_initial_alpha
 from nasra.rl.ppo import LR_BOUNDS, adapted_lr
 from nasra.rl.train import batch_metrics
 
@@ -293,7 +292,7 @@ def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, cap
     set_gripper_log_std(actor, 0.0)
     alpha, share = sample()
     assert share > 0.02 and float((alpha > 0.5).float().mean()) == pytest.approx(share, abs=0.012)
-    (scale,) = [m.state_independent_scale for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    scale = log_std_parameter(actor)
     assert torch.allclose(scale[:6], torch.full((6,), -1.2)) and scale.requires_grad  # the joints' untouched; still learned
     run_dir = train(tmp_path, "g", "controller.hparams.gripper_log_std=0.0", "controller.hparams.total_frames=1024")
     scale = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]

@@ -23,16 +23,16 @@ def _params(planner: dict[str, Any] | None) -> PlannerParams:
 
 
 class Hold:
-    """Arm still (zero joint velocity), gripper open and soft."""
+    """Arm still (zero joint velocity), gripper at alpha = closure = `alpha` (default 0: open and soft)."""
 
-    def __init__(self, name: str = "hold"):
-        self.name = name
+    def __init__(self, name: str = "hold", alpha: float = 0.0):
+        self.name, self.alpha = name, alpha
 
     def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
         pass
 
     def act(self, obs: np.ndarray, info: dict) -> Command:
-        return Command(0.0, 0.0, qd=np.zeros(N_ARM))
+        return Command(self.alpha, self.alpha, qd=np.zeros(N_ARM))
 
 
 class RandomPolicy:

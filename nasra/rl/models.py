@@ -97,30 +97,39 @@ def set_initial_alpha(actor: ProbabilisticActor, act_dim: int, alpha: float) -> 
         head.bias[6:act_dim] = math.atanh(2.0 * alpha - 1.0)  # TanhNormal on [0, 1]: mode = (tanh(loc) + 1) / 2
 
 
+def log_std_parameter(actor: ProbabilisticActor) -> nn.Parameter | None:
+    """PPO's state-independent log scale (before tanh), one entry per action dimension; None for an actor without
+    one (SAC's predicts its scale from the state)."""
+    scales = [m.state_independent_scale for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    return scales[0] if scales else None
+
+
 def fix_log_std(actor: ProbabilisticActor, log_std: float) -> None:
     """Set PPO's state-independent log scale (before tanh) to log_std in every dimension and freeze it: the
     fine-tuning of a clone then samples near the mode it is evaluated with and moves only the mode (the clone's
     own fitted scale samples a policy that seats far less than its mode, reports/README.md sessions 25, 28).
     Also the step of log_std_final's schedule (nasra.rl.train.follow_log_std_schedule)."""
-    (scale,) = [m for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    scale = log_std_parameter(actor)
+    assert scale is not None, "a PPO actor (state-independent scale)"
     with torch.no_grad():
-        scale.state_independent_scale.fill_(log_std)
-    scale.state_independent_scale.requires_grad_(False)
+        scale.fill_(log_std)
+    scale.requires_grad_(False)
 
 
 def set_gripper_log_std(actor: ProbabilisticActor, log_std: float) -> None:
     """Set PPO's state-independent log scale of the gripper entries (action 6:) to log_std, still learned. Where the
     alpha mode sits near a bound, tanh squashes a small spread against it, so no sample closes (or opens) the hand
     (reports/README.md, session 37); a wider spread there samples both again."""
-    (scale,) = [m for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
+    scale = log_std_parameter(actor)
+    assert scale is not None, "a PPO actor (state-independent scale)"
     with torch.no_grad():
-        scale.state_independent_scale[6:].fill_(log_std)
+        scale[6:].fill_(log_std)
 
 
 def mean_log_std(actor: ProbabilisticActor) -> float | None:
     """The mean over dimensions of PPO's state-independent log scale; None for an actor without one (SAC's)."""
-    scales = [m.state_independent_scale for m in actor.modules() if isinstance(m, AddStateIndependentNormalScale)]
-    return float(scales[0].detach().mean()) if scales else None
+    scale = log_std_parameter(actor)
+    return None if scale is None else float(scale.detach().mean())
 
 
 def make_critic(obs_dim: int, hidden: list[int], latent: tuple[int, ...] | None = None) -> ValueOperator:

@@ -37,8 +37,8 @@ def seat_path_distance(part: np.ndarray, seat: np.ndarray, approach_height: floa
 def precision_term(seat_distance: float, scale: float) -> float:
     """-tanh(d / scale) of R_task's seat distance d (reward.seat_precision, not in Eq. 1): about -1 (flat) farther than
     a few scales from the seat, steep within one. R_task is linear in d, so the last centimetres of the insertion earn
-    as little per metre as the carry does; this cost is 1/scale per metre steep at the seat (times its weight) (robosuite's reaching
-    reward 1 - tanh(10 d) has this shape)."""
+    as little per metre as the carry does; this cost, times its weight, is 1/scale per metre steep at the seat
+    (robosuite's reaching reward 1 - tanh(10 d) has this shape)."""
     return -float(np.tanh(seat_distance / scale))
 
 
