@@ -67,6 +67,9 @@ class RemoteCollector(Collector):
         if freeze:
             vn.freeze()
 
+    def set_reverse_frontier(self, frontier: float, band: float) -> None:
+        self.env.base_env.set_reverse_frontier(frontier, band)
+
 
 def _remote_env(cfg: NasraConfig, hp: TrainConfig, seed: int):
     """Runs in a Ray actor or a worker process: one batched env, seeded, with the training process's settings."""
@@ -133,6 +136,10 @@ class WorkerCollection:
         vecnorm(self.env).set_extra_state(merged)
         if len(states) > 1:
             self._push(merged)
+
+    def set_reverse_frontier(self, frontier: float, band: float) -> None:
+        """The reverse curriculum's frontier into every worker's env (nasra.rl.curriculum), between two batches."""
+        self.collector.map_fn("set_reverse_frontier", list_of_args=[(frontier, band)] * self.n)
 
     def __iter__(self):
         for data in self.collector:

@@ -286,7 +286,17 @@ class TrainConfig:
     init_alpha: float | None = 0.2  # scratch: the initial mode of alpha (None: 0.5, the middle of its bounds)
     in_hand_starts: float = 0.0  # curriculum: fraction of training episodes that start with the part grasped (evals never)
     over_seat_starts: float = 0.0  # curriculum: fraction that start with the part held above its seat (evals never)
+    reverse_starts: float = 0.0  # reverse curriculum (nasra.rl.curriculum): fraction that start held on the path seat -> pick pose
+    reverse_step: float = 0.025  # reverse: how far (share of the path) the frontier moves when its band succeeds
+    reverse_band: float = 0.05  # reverse: the frontier band's width (share of the path)
+    reverse_advance_at: float = 0.5  # reverse: the band's success rate that moves the frontier on
+    reverse_window: int = 64  # reverse: band episodes per decision
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
+
+
+def start_fractions(hp: TrainConfig) -> dict[str, float]:
+    """The curricula's fractions of training episodes per start kind other than pick (AssemblyTask.reset)."""
+    return {"in_hand": hp.in_hand_starts, "over_seat": hp.over_seat_starts, "reverse": hp.reverse_starts}
 
 
 @dataclass
@@ -441,6 +451,14 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     _check(0 <= hp.in_hand_starts <= 1, "controller.hparams.in_hand_starts", "must lie in [0, 1]")
     _check(0 <= hp.over_seat_starts <= 1 - hp.in_hand_starts, "controller.hparams.over_seat_starts",
            f"must lie in [0, 1 - in_hand_starts] = [0, {1 - hp.in_hand_starts:g}] (both are fractions of the episodes), got {hp.over_seat_starts}")  # fmt: skip
+    rest = 1 - hp.in_hand_starts - hp.over_seat_starts
+    _check(0 <= hp.reverse_starts <= rest + 1e-12, "controller.hparams.reverse_starts",
+           f"must lie in [0, 1 - in_hand_starts - over_seat_starts] = [0, {rest:g}] (fractions of the episodes), got {hp.reverse_starts}")  # fmt: skip
+    _check(hp.reverse_starts == 0 or hp.env_workers == 1, "controller.hparams.reverse_starts",
+           "the reverse curriculum moves its frontier in the collectors' envs, which a ParallelEnv (env_workers > 1) does not reach: set env_workers=1")  # fmt: skip
+    for k in ("reverse_step", "reverse_band", "reverse_advance_at"):
+        _check(0 < getattr(hp, k) <= 1, f"controller.hparams.{k}", f"must lie in (0, 1], got {getattr(hp, k)}")
+    _check(hp.reverse_window >= 1, "controller.hparams.reverse_window", f"must be >= 1, got {hp.reverse_window}")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")
         _check(hp.desired_kl is None or hp.desired_kl > 0, "controller.hparams.desired_kl", f"a KL target > 0 or null, got {hp.desired_kl}")

@@ -307,7 +307,7 @@ def test_in_hand_start_holds_the_part_and_the_curriculum_mixes_starts():
         assert rise > 0.04 and held == 15 and task.peak_collision < 1.0  # lifted 6 cm with the hand, no collision
         task.reset(seed)
         assert abs(_lift(task)[0]) < 0.002  # a normal start: the hand rises alone
-    env = BatchedAssemblyEnv(cfg, 8, seed=0, in_hand_starts=0.5)
+    env = BatchedAssemblyEnv(cfg, 8, seed=0, starts={"in_hand": 0.5})
     action = torch.zeros(8, 7)
     action[:, 6] = 1.0
     held = env.step(env.reset().set("action", action))["next", "held"].sum()
@@ -342,7 +342,7 @@ def test_over_seat_start_holds_the_part_above_its_seat_as_the_hand_held_it():
         assert held == 25 and task.peak_collision < 1.0
     with pytest.raises(ValueError, match="start must be one of"):
         task.reset(0, start="on_seat")
-    env = BatchedAssemblyEnv(cfg, 12, seed=0, in_hand_starts=0.25, over_seat_starts=0.5)
+    env = BatchedAssemblyEnv(cfg, 12, seed=0, starts={"in_hand": 0.25, "over_seat": 0.5})
     starts = env.reset()["start"].squeeze(-1).tolist()  # START_KINDS indices: 0 pick, 1 in_hand, 2 over_seat
     near_seat = [t.seat_distance() < 0.12 for t in env.tasks]  # the pick area lies farther from every seat
     assert near_seat == [k == 2 for k in starts]
@@ -351,6 +351,40 @@ def test_over_seat_start_holds_the_part_above_its_seat_as_the_hand_held_it():
     assert all(h for n, h in zip(near_seat, held, strict=True) if n)
     with pytest.raises(ConfigError, match="over_seat_starts"):
         train_hparams(compose_config("train", ["controller=ppo", "controller.hparams.in_hand_starts=0.5", "controller.hparams.over_seat_starts=0.6"]))
+
+
+def test_reverse_start_holds_the_part_on_its_path_and_an_open_hand_seats_it_from_depth_zero():
+    """controller.hparams.reverse_starts: depth 0 holds the part ENGAGED_HEIGHT above its seat on the axis, where opening
+    the hand with the arm still seats a housing, a gear (its bore already around the pin) and a shaft; depth 1 is the
+    in-hand start's pick pose (plus the lateral jitter); in between the part is held where the path puts it. The batched
+    env draws the depths below its frontier, half of them in the band under it."""
+    from nasra.envs.torchrl_env import BatchedAssemblyEnv
+    from nasra.task.assembly import ENGAGED_HEIGHT, REVERSE_JITTER
+
+    cfg = compose_config("sim", [])
+    task = AssemblyTask(cfg)
+    open_still = np.zeros(7)
+    for seed in (0, 1, 3):  # housing, gear, shaft
+        task.reset(seed, start="in_hand")
+        pick = task.data.xpos[task.ids.part_body].copy()
+        np.testing.assert_allclose(task.reverse_path_point(0.0, np.random.default_rng(5)), task.cell.seat_pos + [0, 0, ENGAGED_HEIGHT])
+        end = task.reverse_path_point(1.0, np.random.default_rng(5))
+        assert end[2] == pytest.approx(pick[2]) and 0 < np.linalg.norm(end[:2] - pick[:2]) <= REVERSE_JITTER
+        for depth in (0.3, 0.0):
+            task.reset(seed, start="in_hand")
+            goal = task.reverse_path_point(depth, np.random.default_rng([seed, 0xBAC4]))  # the stream reset draws from
+            task.reset(seed, start="reverse", depth=depth)
+            assert task.held and np.linalg.norm(task.data.xpos[task.ids.part_body] - goal) < 0.004
+        success = any(task.step(task.command_from_action(open_still))[4]["is_success"] for _ in range(40))
+        assert success, f"seed {seed} ({task.cell.part.kind}) not seated by opening the hand at depth 0"
+    env = BatchedAssemblyEnv(cfg, 24, seed=0, starts={"reverse": 1.0})
+    env.set_reverse_frontier(0.4, 0.1)
+    depth = env.reset()["start_depth"].squeeze(-1).numpy()
+    assert (depth <= 0.4 + 1e-6).all() and 6 <= (depth >= 0.3 - 1e-6).sum() <= 20  # half in the band, a quarter of the rest
+    with pytest.raises(ValueError, match="unknown start kinds"):
+        BatchedAssemblyEnv(cfg, 2, starts={"on_seat": 0.5})
+    with pytest.raises(ConfigError, match="reverse_starts"):
+        train_hparams(compose_config("train", ["controller=ppo", "controller.hparams.over_seat_starts=0.5", "controller.hparams.reverse_starts=0.6"]))
 
 
 def test_regulator_lag_follows_a_first_order_step_response_and_is_observed():

@@ -301,3 +301,46 @@ def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, cap
     with pytest.raises(SystemExit) as exc:
         train(tmp_path, "bad", "controller.hparams.gripper_log_std=0.0", "controller.hparams.log_std_final=-3.0")
     assert exc.value.code == 2 and "gripper_log_std" in capsys.readouterr().err
+
+
+def _episode_ends(start: list[float], depth: list[float], success: list[float]) -> TensorDict:
+    col = lambda v: torch.tensor(v).unsqueeze(-1)  # noqa: E731
+    n = len(start)
+    nxt = {"done": col([True] * n), "start": col(start), "start_depth": col(depth), "success": col(success)}
+    return TensorDict({"next": TensorDict(nxt, [n])}, [n])
+
+
+def test_reverse_curriculum_moves_its_frontier_only_when_its_band_succeeds():
+    """A window of 4 band episodes at >= 50 % moves the frontier on by its step; a failing window keeps it; episodes below
+    the band, other starts, and windows not yet full do not decide."""
+    from nasra.rl.curriculum import REVERSE, ReverseCurriculum
+
+    cur = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4)
+    out = cur.update(_episode_ends([REVERSE] * 3 + [0.0] * 3, [0.0] * 6, [1.0] * 6))  # 3 band episodes: no decision yet
+    assert cur.frontier == 0.0 and "train/reverse_band_success" not in out
+    out = cur.update(_episode_ends([REVERSE] * 2, [0.0] * 2, [0.0, 0.0]))  # 3 of 5 succeeded
+    assert cur.frontier == pytest.approx(0.1) and out["train/reverse_band_success"] == pytest.approx(0.6)
+    cur.update(_episode_ends([REVERSE] * 8, [0.02] * 4 + [0.07] * 4, [1.0] * 4 + [0.0, 0.0, 0.0, 1.0]))  # below the band: not counted
+    assert cur.frontier == pytest.approx(0.1) and cur.band_episodes == 0
+    state = cur.state_dict()
+    again = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4)
+    again.load_state_dict(state)
+    assert again == cur
+
+
+def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):
+    """collector=processes (the default): the frontier moves in the training process, the worker processes draw their reverse
+    starts' depths under it (their mean depth rises above 0), and a resume continues from the checkpoint's frontier."""
+    rev = ["controller.hparams.reverse_starts=1.0", "controller.hparams.reverse_window=4", "controller.hparams.reverse_advance_at=0.05",
+           "controller.hparams.reverse_step=0.05"]  # fmt: skip
+    run_dir = train(tmp_path, "rc", *rev, "controller.hparams.total_frames=1024")
+    first = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["reverse_curriculum"]
+    main(["train", "controller=ppo", f"resume={run_dir}", f"hydra.run.dir={tmp_path / 'rc2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
+          *SMOKE, *rev, "controller.hparams.total_frames=2048"])  # fmt: skip
+    state = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    history = lambda key: [m.value for m in sorted(mlflow.tracking.MlflowClient().get_metric_history(state["mlflow_run_id"], key), key=lambda m: m.step)]  # noqa: E731
+    frontier = history("train/reverse_frontier")
+    assert first["frontier"] > 0 and frontier[1] == pytest.approx(first["frontier"])
+    assert frontier == sorted(frontier) and frontier[-1] == pytest.approx(state["reverse_curriculum"]["frontier"])
+    assert max(history("train/reverse_depth_mean")) > 0

@@ -20,18 +20,24 @@ from nasra.config import NasraConfig
 from nasra.task.assembly import START_KINDS, AssemblyTask, action_scale
 from nasra.task.assembly import action_dim as cfg_action_dim
 
-INFO_KEYS = ("success", "collision_force", "alpha", "held", "start")  # start: the episode's START_KINDS index
+INFO_KEYS = ("success", "collision_force", "alpha", "held", "start", "start_depth")  # start: the episode's START_KINDS index;
+# start_depth: a reverse start's depth along its path (AssemblyTask.reverse_path_point), else 0
 JOBS_PER_THREAD = 4
 
 
 class BatchedAssemblyEnv(EnvBase):
-    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0, in_hand_starts: float = 0.0,
-                 balanced: bool = True, over_seat_starts: float = 0.0):  # fmt: skip
+    def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0,
+                 starts: dict[str, float] | None = None, balanced: bool = True):  # fmt: skip
         super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
         self.cfg = cfg
         self.num_envs = num_envs
-        # curricula: the fractions of episodes that start with the part grasped at its pick pose, or held above its seat
-        self.start_fractions = {"in_hand": in_hand_starts, "over_seat": over_seat_starts}
+        # curricula: the fractions of episodes per start kind other than pick (config.start_fractions), in START_KINDS order
+        starts = starts or {}
+        unknown = set(starts) - set(START_KINDS[1:])
+        if unknown:
+            raise ValueError(f"starts: unknown start kinds {sorted(unknown)} (choose from {START_KINDS[1:]})")
+        self.start_fractions = {k: starts.get(k, 0.0) for k in START_KINDS[1:]}
+        self.reverse_frontier = self.reverse_band = 0.0  # the reverse starts' deepest depth and its band (set_reverse_frontier)
         self.scale = action_scale(cfg_action_dim(cfg), joint_speed_scale)
         self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
         task = self.tasks[0]
@@ -81,12 +87,16 @@ class BatchedAssemblyEnv(EnvBase):
             for f in [pool.submit(fn, idx) for pool, idx in zip(pools, idx_sets, strict=True)]:
                 f.result()
 
-    def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, starts: np.ndarray) -> None:
-        for i, s, start in zip(idx, seeds, starts, strict=True):
-            obs, _ = self.tasks[i].reset(int(s), start=str(start))
+    def set_reverse_frontier(self, frontier: float, band: float) -> None:
+        """Where the next reverse starts are drawn (_draw_depths); nasra.rl.curriculum moves it during training."""
+        self.reverse_frontier, self.reverse_band = float(frontier), float(band)
+
+    def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, starts: np.ndarray, depths: np.ndarray) -> None:
+        for i, s, start, depth in zip(idx, seeds, starts, depths, strict=True):
+            obs, _ = self.tasks[i].reset(int(s), start=str(start), depth=float(depth))
             self.obs[i] = obs
             self.info[i] = 0.0
-            self.info[i, -1] = START_KINDS.index(start)
+            self.info[i, -2:] = (START_KINDS.index(start), depth)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         if tensordict is not None and "_reset" in tensordict.keys():
@@ -96,7 +106,8 @@ class BatchedAssemblyEnv(EnvBase):
         idx = np.flatnonzero(mask)
         seeds = self.seed_rng.integers(0, 2**31 - 1, size=idx.size)  # drawn in env order: deterministic
         starts = self._draw_starts(idx.size)
-        by_chunk = [(idx[m], seeds[m], starts[m]) for m in (np.isin(idx, c) for c in self.chunks)]
+        depths = self._draw_depths(starts)
+        by_chunk = [(idx[m], seeds[m], starts[m], depths[m]) for m in (np.isin(idx, c) for c in self.chunks)]
         self._map(lambda args: self._reset_some(*args), by_chunk)
         self.term[:] = False
         self.trunc[:] = False
@@ -112,6 +123,18 @@ class BatchedAssemblyEnv(EnvBase):
         edges = np.cumsum(list(fractions.values()))
         return np.array([*fractions, "pick"])[np.searchsorted(edges, u, side="right")]
 
+    def _draw_depths(self, starts: np.ndarray) -> np.ndarray:
+        """Each reverse start's depth: half of them uniform on [0, frontier] (the stages already learned, replayed), half
+        uniform on the band [frontier - band, frontier] (where the curriculum decides whether to advance); 0 for the
+        other starts. No draw without reverse starts (the seeds stay those of older runs)."""
+        depths = np.zeros(starts.size)
+        rev = np.flatnonzero(starts == "reverse")
+        if rev.size:
+            f = self.reverse_frontier
+            low = np.where(self.seed_rng.random(rev.size) < 0.5, 0.0, max(0.0, f - self.reverse_band))
+            depths[rev] = low + self.seed_rng.random(rev.size) * (f - low)
+        return depths
+
     def _step_some(self, idx: np.ndarray, actions: np.ndarray) -> None:
         for i in idx:
             task = self.tasks[i]
@@ -120,7 +143,7 @@ class BatchedAssemblyEnv(EnvBase):
             self.reward[i, 0] = r
             self.term[i, 0] = term
             self.trunc[i, 0] = trunc
-            self.info[i, :-1] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
+            self.info[i, :-2] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict["action"].detach().numpy().astype(np.float64) * self.scale

@@ -19,10 +19,11 @@ from torchrl.envs.transforms import VecNormV2
 from tqdm import tqdm
 
 from nasra.collectors import make_collector
-from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, train_hparams
+from nasra.config import NasraConfig, PPOConfig, SACConfig, TrainConfig, start_fractions, train_hparams
 from nasra.envs.torchrl_env import BatchedAssemblyEnv
 from nasra.perception import latent_shape
 from nasra.rl import checkpoint
+from nasra.rl.curriculum import ReverseCurriculum, share_frontier
 from nasra.rl.models import fix_log_std, make_actor, mean_log_std, set_gripper_log_std, set_initial_alpha
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
@@ -34,7 +35,7 @@ SNAPSHOTS = "policies"  # run_dir/policies/policy_<frames>.pt at every determini
 
 
 def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
-    base = batched_env(cfg, hp.num_envs, hp.env_threads, hp.env_workers, seed, hp.joint_speed_scale, hp.in_hand_starts, over_seat_starts=hp.over_seat_starts)
+    base = batched_env(cfg, hp.num_envs, hp.env_threads, hp.env_workers, seed, hp.joint_speed_scale, start_fractions(hp))
     # RewardSum first: the logged episode reward is Eq. 1's, before the learner's constant scaling
     transforms = Compose(
         RewardSum(),
@@ -58,7 +59,7 @@ def observation_norm(cfg: NasraConfig, hp: TrainConfig) -> VecNormV2 | Observati
 
 
 def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0,
-                in_hand_starts: float = 0.0, buffers: bool | None = None, over_seat_starts: float = 0.0):  # fmt: skip
+                starts: dict[str, float] | None = None, buffers: bool | None = None):  # fmt: skip
     """One BatchedAssemblyEnv, or with workers > 1 a TorchRL ParallelEnv of `workers` processes each
     stepping num_envs / workers tasks (batch [workers, num_envs / workers]): processes escape the GIL that
     the threads share for the Python part of a step, but pay ParallelEnv's exchange; `nasra bench` measured
@@ -71,12 +72,11 @@ def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, see
     envs: 319-331 frames/s with buffers (parent at 83 % of a core), 471-488 through the pipes (parent at 9 %),
     session 34 (`nasra bench` measures both; scripts/parallel_env_probe.py)."""
     if workers == 1:
-        return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale, in_hand_starts=in_hand_starts,
-                                  over_seat_starts=over_seat_starts)  # fmt: skip
+        return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale, starts=starts)
     from torchrl.envs import ParallelEnv
 
     make = [functools.partial(BatchedAssemblyEnv, cfg, num_envs // workers, threads=threads, seed=seed + 7919 * w,
-                              joint_speed_scale=joint_speed_scale, in_hand_starts=in_hand_starts, over_seat_starts=over_seat_starts)
+                              joint_speed_scale=joint_speed_scale, starts=starts)
             for w in range(workers)]  # fmt: skip
     return ParallelEnv(workers, make, mp_start_method="spawn", use_buffers=len(os.sched_getaffinity(0)) > workers if buffers is None else buffers)
 
@@ -212,6 +212,11 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
         collector_kwargs.pop("init_random_frames", None)  # a cloned or resumed actor acts from the start
     collector = make_collector(cfg, hp, env, actor, env_seed, frames_per_batch=hp.frames_per_batch,  # collector=processes|local|ray
                                total_frames=max(hp.total_frames - frames, hp.frames_per_batch), **collector_kwargs)  # fmt: skip
+    curriculum = ReverseCurriculum.of(hp) if hp.reverse_starts > 0 else None
+    if curriculum is not None:
+        if resume_state is not None and "reverse_curriculum" in resume_state:
+            curriculum.load_state_dict(resume_state["reverse_curriculum"])
+        share_frontier(curriculum, collector, env)
     ckpt_dir = run_dir / "checkpoints"
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
@@ -235,6 +240,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             "rng": _rng_state(),
             "mlflow_run_id": run.info.run_id,
             "seed": cfg.seed,
+            **({"reverse_curriculum": curriculum.state_dict()} if curriculum is not None else {}),
         }
         path = ckpt_dir / ckpt_name
         checkpoint.save(state, path)
@@ -276,6 +282,9 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             n = data.numel()
             frames += n
             metrics = batch_metrics(data)
+            if curriculum is not None:
+                metrics |= curriculum.update(data)
+                share_frontier(curriculum, collector, env)  # before the next batch is collected
             t0 = time.perf_counter()
             torch.set_num_threads(hp.update_threads)  # the env threads wait for the update: its cores are free
             metrics |= learner.update(data, critic_only=iteration < hp.critic_warmup_iters)
@@ -296,9 +305,10 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             metrics["time/elapsed_s"] = elapsed()
             mlflow.log_metrics({k: float(v) for k, v in metrics.items() if np.isfinite(v)}, step=frames)
             bar.update(n)
+            reverse = {"frontier": f"{curriculum.frontier:.3f}"} if curriculum is not None else {}
             bar.set_postfix(reward=f"{metrics.get('train/episode_reward', float('nan')):.1f}",
                             success=f"{metrics.get('train/success_rate', float('nan')):.0%}", fps=f"{metrics['frames_per_s']:.0f}",
-                            steal=f"{metrics['sys/cpu_steal']:.0%}")  # fmt: skip
+                            steal=f"{metrics['sys/cpu_steal']:.0%}", **reverse)  # fmt: skip
             if frames >= next_ckpt:
                 mlflow.log_artifact(str(save_checkpoint(checkpoint.LAST)), artifact_path="checkpoints")
                 next_ckpt += hp.checkpoint_every_frames

@@ -25,9 +25,15 @@ from nasra.task.metrics import ContactMeter, tilt_deg
 from nasra.task.uncertainty import PushSchedule, randomize_part, trial_streams
 
 N_ARM = 6
-START_KINDS = ("pick", "in_hand", "over_seat")  # AssemblyTask.reset's start: the trial's own, or a training curriculum's
+START_KINDS = ("pick", "in_hand", "over_seat", "reverse")  # AssemblyTask.reset's start: the trial's own, or a training curriculum's
 OVER_SEAT_RADIUS = 0.06  # m: an over_seat start puts the held part's base within this of the seat axis (uniform on the disc)
 OVER_SEAT_HEIGHT = (0.045, 0.10)  # m above the seat: clear of the tallest seat feature (the 3.5 cm pin)
+# reverse starts (reverse_path_point): the held part's base on a path from ENGAGED_HEIGHT above its seat, on the axis (a gear's
+# bore already around the pin: a still hand that opens there seats 24 of 24 probe trials, where from 4.5 cm it seats 1 of 9
+# gears, which catch tilted on the pin; session 39), up the axis to CARRY_HEIGHT, across to above the pick pose, down to it
+ENGAGED_HEIGHT = 0.01  # m above the seat
+CARRY_HEIGHT = 0.10  # m above the seat: the path's level between the seat and the pick pose
+REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, uniform on a disc of this radius, only where clear of the seat
 
 
 @dataclass
@@ -98,10 +104,11 @@ class AssemblyTask:
         self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
-    def reset(self, seed: int, start: str = "pick") -> tuple[np.ndarray, dict]:
+    def reset(self, seed: int, start: str = "pick", depth: float = 0.0) -> tuple[np.ndarray, dict]:
         """A new episode from trial seed `seed`. start (START_KINDS): pick, the trial as drawn (every evaluation);
-        the training curricula in_hand, the part already grasped at its pick pose (_grasp_at_start), or
-        over_seat, grasped and then carried, hand and all, to a random point above its seat (_move_over_seat)."""
+        the training curricula in_hand, the part already grasped at its pick pose (_grasp_at_start),
+        over_seat, grasped and then carried, hand and all, to a random point above its seat (_move_over_seat), or
+        reverse, grasped and carried to the point `depth` (0: at the seat, 1: the pick pose) along reverse_path_point's path."""
         cfg = self.cfg
         self.seed = seed
         scene, self.noise_rng, push_rng = trial_streams(seed)
@@ -136,6 +143,8 @@ class AssemblyTask:
             self._grasp_at_start()
         if start == "over_seat":
             self._move_over_seat(np.random.default_rng([seed, 0x5EA7]))
+        if start == "reverse":
+            self._carry_to(self.reverse_path_point(depth, np.random.default_rng([seed, 0xBAC4])))
         if self.perception is not None:
             self.perception.reset(m, d, seed, self.cell.geometry)
         self.seated_since: float | None = None
@@ -172,18 +181,38 @@ class AssemblyTask:
         d.time = 0.0
         self.prev_action = np.array([0.0] * N_ARM + [1.0] * (self.n_action - N_ARM))
 
-    def _move_over_seat(self, rng: np.random.Generator, settle_steps: int = 4) -> None:
-        """After _grasp_at_start: the arm put by IK where the held part's base is at a random point above its seat
-        (within OVER_SEAT_RADIUS of the axis, OVER_SEAT_HEIGHT above it; the tool's rotation kept), the part put
-        back where it sat in the hand, velocities zero, then settle_steps control steps with the arm still and the
-        grip closed. The clock restarts at zero. Only a curriculum's start: the move is a teleport, not a carry."""
+    def _move_over_seat(self, rng: np.random.Generator) -> None:
+        """After _grasp_at_start: the held part's base carried to a random point above its seat, within OVER_SEAT_RADIUS of
+        the axis and OVER_SEAT_HEIGHT above it (_carry_to)."""
+        radius, angle = OVER_SEAT_RADIUS * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi)
+        self._carry_to(self.cell.seat_pos + np.array([radius * np.cos(angle), radius * np.sin(angle), rng.uniform(*OVER_SEAT_HEIGHT)]))
+
+    def reverse_path_point(self, depth: float, rng: np.random.Generator) -> np.ndarray:
+        """After _grasp_at_start: where a reverse start (depth in [0, 1], by arc length) puts the held part's base. The path:
+        ENGAGED_HEIGHT above the seat on its axis (depth 0), up the axis to CARRY_HEIGHT, level to above the pick pose,
+        down to the pick pose (depth 1: the in-hand start's). Off the axis's lower part, a lateral offset uniform on a
+        disc of REVERSE_JITTER (ramped in from OVER_SEAT_HEIGHT up to CARRY_HEIGHT, so no start puts a part into a pin)."""
+        seat, pick = self.cell.seat_pos, self.data.xpos[self.ids.part_body].copy()
+        level = seat[2] + CARRY_HEIGHT
+        points = np.array([seat + [0, 0, ENGAGED_HEIGHT], seat + [0, 0, CARRY_HEIGHT], [pick[0], pick[1], level], pick])
+        lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        s = float(np.clip(depth, 0.0, 1.0)) * lengths.sum()
+        k = min(int(np.searchsorted(np.cumsum(lengths), s, side="right")), len(lengths) - 1)
+        into = (s - lengths[:k].sum()) / lengths[k]
+        point = points[k] + into * (points[k + 1] - points[k])
+        clear = 1.0 if k > 0 else float(np.clip((point[2] - seat[2] - OVER_SEAT_HEIGHT[0]) / (CARRY_HEIGHT - OVER_SEAT_HEIGHT[0]), 0.0, 1.0))
+        radius, angle = clear * REVERSE_JITTER * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi)
+        return point + np.array([radius * np.cos(angle), radius * np.sin(angle), 0.0])
+
+    def _carry_to(self, goal: np.ndarray, settle_steps: int = 4) -> None:
+        """After _grasp_at_start: the arm put by IK where the held part's base is at `goal` (the tool's rotation kept), the
+        part put back where it sat in the hand, velocities zero, then settle_steps control steps with the arm still and
+        the grip closed. The clock restarts at zero. Only a curriculum's start: the move is a teleport, not a carry."""
         m, d, ids = self.model, self.data, self.ids
         tcp, rot = d.site_xpos[ids.tcp].copy(), d.site_xmat[ids.tcp].reshape(3, 3).copy()
         part = d.xpos[ids.part_body].copy()
         in_hand_pos = rot.T @ (part - tcp)  # the part in the tool frame
         in_hand_rot = rot.T @ d.xmat[ids.part_body].reshape(3, 3)
-        radius, angle = OVER_SEAT_RADIUS * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi)
-        goal = self.cell.seat_pos + np.array([radius * np.cos(angle), radius * np.sin(angle), rng.uniform(*OVER_SEAT_HEIGHT)])
         d.qpos[:N_ARM] = ArmKinematics(m).solve(d.qpos[:N_ARM], goal + tcp - part, rot, iters=100)
         mujoco.mj_kinematics(m, d)
         tcp, rot = d.site_xpos[ids.tcp].copy(), d.site_xmat[ids.tcp].reshape(3, 3).copy()

@@ -48,3 +48,9 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   in_hand_starts: 0.0          # curriculum: fraction of training episodes that start with the part grasped (evaluation: never)
   over_seat_starts: 0.0        # curriculum: fraction that start with the part held 4.5-10 cm above its seat, within 6 cm of its axis
                                # (a teleport after an in-hand grasp: the last stage practised from its own start; evaluation: never)
+  reverse_starts: 0.0          # reverse curriculum (nasra/rl/curriculum.py): fraction that start held on the path from 1 cm over the seat
+                               # (depth 0) up, across and down to the pick pose (depth 1), no deeper than a frontier that moves on as it succeeds
+  reverse_step: 0.025          # reverse: share of the path the frontier moves on by (the path is 0.62-0.89 m long: ~1.8 cm)
+  reverse_band: 0.05           # reverse: half the reverse starts lie in [frontier - band, frontier], half in [0, frontier]
+  reverse_advance_at: 0.5      # reverse: the band's success rate that moves the frontier on
+  reverse_window: 64           # reverse: band episodes per decision
