@@ -241,6 +241,9 @@ class ServerConfig:
     allowed_hosts: str | None = None  # MLflow's --allowed-hosts (needed when clients use a name or public IP)
 
 
+REVERSE_GATES = ("per_kind", "pooled")  # controller.hparams.reverse_gate (nasra.rl.curriculum)
+
+
 @dataclass
 class CollectorConfig:
     """controller.hparams.collector (conf/collector/): where `nasra train` collects its frames."""
@@ -291,6 +294,7 @@ class TrainConfig:
     reverse_band: float = 0.05  # reverse: the frontier band's width (share of the path)
     reverse_advance_at: float = 0.5  # reverse: the band's success rate that moves the frontier on
     reverse_window: int = 64  # reverse: band episodes per decision
+    reverse_gate: str = "per_kind"  # reverse: per_kind (the worst part kind's band success decides) or pooled (all episodes')
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
 
 
@@ -459,6 +463,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     for k in ("reverse_step", "reverse_band", "reverse_advance_at"):
         _check(0 < getattr(hp, k) <= 1, f"controller.hparams.{k}", f"must lie in (0, 1], got {getattr(hp, k)}")
     _check(hp.reverse_window >= 1, "controller.hparams.reverse_window", f"must be >= 1, got {hp.reverse_window}")
+    _check(hp.reverse_gate in REVERSE_GATES, "controller.hparams.reverse_gate", f"one of {', '.join(REVERSE_GATES)}, got '{hp.reverse_gate}'")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")
         _check(hp.desired_kl is None or hp.desired_kl > 0, "controller.hparams.desired_kl", f"a KL target > 0 or null, got {hp.desired_kl}")

@@ -3,10 +3,10 @@ the closest approach of the held part (lateral distance from the seat axis and h
 of held steps on which the part was on the table (dragged, not carried) and where the part ended; then medians
 by part kind:
 
-    MUJOCO_GL=egl python scripts/seat_probe.py 24 [--start over_seat] controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
+    MUJOCO_GL=egl python scripts/seat_probe.py 24 [--start over_seat | --start reverse --depth D] controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
 
-Trials are eval.seed + 0..n-1, run as `nasra eval` runs them; --start in_hand or over_seat begins each with a training
-curriculum's start instead (AssemblyTask.reset).
+Trials are eval.seed + 0..n-1, run as `nasra eval` runs them; --start in_hand, over_seat or reverse begins each with a training
+curriculum's start instead (AssemblyTask.reset; --depth: the reverse start's, default 0). Then successes by part kind.
 """
 
 from __future__ import annotations
@@ -16,20 +16,20 @@ import sys
 import numpy as np
 import pandas as pd
 
-from nasra.cli import compose_config
+from nasra.cli import UserError, compose_config
 from nasra.control import make_controller
 from nasra.rollout import run_episode
 from nasra.task.assembly import START_KINDS, AssemblyTask
 
 
-def trial_row(task: AssemblyTask, controller, seed: int, start: str) -> dict:
+def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: float) -> dict:
     steps = []  # held, on the table, lateral, height above the seat
 
     def record(t: AssemblyTask, info: dict) -> None:
         offset = t.data.xpos[t.ids.part_body] - t.cell.seat_pos
         steps.append((bool(info["held"]), t.meter.part_on_table(), float(np.linalg.norm(offset[:2])), float(offset[2])))
 
-    rec = run_episode(task, controller, seed, record, start=start)
+    rec = run_episode(task, controller, seed, record, start=start, depth=depth)
     s = np.array(steps, dtype=float)
     held = s[:, 0] > 0
     row = {"seed": seed, "kind": task.cell.part.kind, "success": rec["success"], "held_steps": int(held.sum())}
@@ -50,17 +50,31 @@ def main(n: int, overrides: list[str]) -> None:
         if len(overrides) < 2 or overrides[1] not in START_KINDS:
             _bad_input(f"--start: one of {', '.join(START_KINDS)}")
         start, overrides = overrides[1], overrides[2:]
-    cfg = compose_config("eval", overrides)
-    task, controller = AssemblyTask(cfg), make_controller(cfg)
-    rows = pd.DataFrame([trial_row(task, controller, cfg.eval.seed + i, start) for i in range(n)])
+    depth = 0.0
+    if overrides[:1] == ["--depth"]:
+        try:
+            depth = float(overrides[1])
+        except (IndexError, ValueError):
+            depth = -1.0
+        if start != "reverse" or not 0.0 <= depth <= 1.0:
+            _bad_input("--depth: a number in [0, 1], after --start reverse")
+        overrides = overrides[2:]
+    try:
+        cfg = compose_config("eval", overrides)
+        task, controller = AssemblyTask(cfg), make_controller(cfg)
+    except UserError as e:
+        _bad_input(str(e))
+    rows = pd.DataFrame([trial_row(task, controller, cfg.eval.seed + i, start, depth) for i in range(n)])
     pd.set_option("display.width", 200)
     print(rows.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     print("\nmedians by part kind (trials in which the part was held):")
     cols = ["closest_lateral_cm", "closest_height_cm", "held_on_table", "final_lateral_cm"]
     print(rows[rows.held_steps > 0].groupby("kind")[cols].median().to_string(float_format=lambda x: f"{x:.2f}"))
+    seated = rows.groupby("kind")["success"].agg(["sum", "count"])
+    print("\nseated: " + ", ".join(f"{k} {int(r['sum'])}/{int(r['count'])}" for k, r in seated.iterrows()))
 
 
 if __name__ == "__main__":
     if len(sys.argv) < 2 or not sys.argv[1].isdigit():
-        _bad_input("usage: python scripts/seat_probe.py <trials> [--start in_hand|over_seat] [eval overrides ...]")
+        _bad_input("usage: python scripts/seat_probe.py <trials> [--start in_hand|over_seat|reverse [--depth D]] [eval overrides ...]")
     main(int(sys.argv[1]), sys.argv[2:])

@@ -303,29 +303,40 @@ def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, cap
     assert exc.value.code == 2 and "gripper_log_std" in capsys.readouterr().err
 
 
-def _episode_ends(start: list[float], depth: list[float], success: list[float]) -> TensorDict:
-    col = lambda v: torch.tensor(v).unsqueeze(-1)  # noqa: E731
+def _episode_ends(start: list[float], depth: list[float], success: list[float], kind: list[str] | None = None) -> TensorDict:
+    from nasra.envs.torchrl_env import PART_KINDS
+
+    col = lambda v: torch.tensor(v, dtype=torch.float32).unsqueeze(-1)  # noqa: E731
     n = len(start)
-    nxt = {"done": col([True] * n), "start": col(start), "start_depth": col(depth), "success": col(success)}
+    kinds = [PART_KINDS.index(k) for k in (kind or ["shaft"] * n)]
+    nxt = {"done": torch.ones(n, 1, dtype=torch.bool), "start": col(start), "start_depth": col(depth), "success": col(success), "part_kind": col(kinds)}
     return TensorDict({"next": TensorDict(nxt, [n])}, [n])
 
 
 def test_reverse_curriculum_moves_its_frontier_only_when_its_band_succeeds():
-    """A window of 4 band episodes at >= 50 % moves the frontier on by its step; a failing window keeps it; episodes below
-    the band, other starts, and windows not yet full do not decide."""
+    """pooled: a window of 4 band episodes at >= 50 % moves the frontier on by its step; a failing window keeps it; episodes
+    below the band, other starts, and windows not yet full do not decide. per_kind: the worst kind decides, and only once
+    each kind seen has its share of the window."""
     from nasra.rl.curriculum import REVERSE, ReverseCurriculum
 
-    cur = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4)
+    cur = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4, gate="pooled")
     out = cur.update(_episode_ends([REVERSE] * 3 + [0.0] * 3, [0.0] * 6, [1.0] * 6))  # 3 band episodes: no decision yet
     assert cur.frontier == 0.0 and "train/reverse_band_success" not in out
     out = cur.update(_episode_ends([REVERSE] * 2, [0.0] * 2, [0.0, 0.0]))  # 3 of 5 succeeded
     assert cur.frontier == pytest.approx(0.1) and out["train/reverse_band_success"] == pytest.approx(0.6)
     cur.update(_episode_ends([REVERSE] * 8, [0.02] * 4 + [0.07] * 4, [1.0] * 4 + [0.0, 0.0, 0.0, 1.0]))  # below the band: not counted
-    assert cur.frontier == pytest.approx(0.1) and cur.band_episodes == 0
-    state = cur.state_dict()
-    again = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4)
-    again.load_state_dict(state)
+    assert cur.frontier == pytest.approx(0.1) and cur.counts == {}
+    again = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4, gate="pooled")
+    again.load_state_dict(cur.state_dict())
     assert again == cur
+
+    kinds = ["shaft"] * 12 + ["gear"] * 4
+    per_kind = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=16)  # the default gate
+    out = per_kind.update(_episode_ends([REVERSE] * 12, [0.0] * 12, [1.0] * 12, kinds[:12]))  # no gear yet: one kind, not a full window
+    assert per_kind.frontier == 0.0 and per_kind.counts == {"shaft": [12, 12]}
+    out = per_kind.update(_episode_ends([REVERSE] * 4, [0.0] * 4, [1.0, 0.0, 0.0, 0.0], kinds[12:]))  # 13 of 16 pooled, gears 1 of 4
+    assert per_kind.frontier == 0.0 and out["train/reverse_band_success"] == pytest.approx(0.25)
+    assert out["train/reverse_band_success_shaft"] == 1.0 and per_kind.counts == {}
 
 
 def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):

@@ -17,11 +17,15 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from nasra.config import NasraConfig
+from nasra.sim.parts import KINDS
 from nasra.task.assembly import START_KINDS, AssemblyTask, action_scale
 from nasra.task.assembly import action_dim as cfg_action_dim
 
-INFO_KEYS = ("success", "collision_force", "alpha", "held", "start", "start_depth")  # start: the episode's START_KINDS index;
-# start_depth: a reverse start's depth along its path (AssemblyTask.reverse_path_point), else 0
+STEP_INFO = ("success", "collision_force", "alpha", "held")  # written at every step
+# written at each reset: start, the episode's START_KINDS index; start_depth, a reverse start's depth along its path
+# (AssemblyTask.reverse_path_point), else 0; part_kind, the part's index in PART_KINDS
+INFO_KEYS = (*STEP_INFO, "start", "start_depth", "part_kind")
+PART_KINDS = tuple(KINDS)
 JOBS_PER_THREAD = 4
 
 
@@ -96,7 +100,7 @@ class BatchedAssemblyEnv(EnvBase):
             obs, _ = self.tasks[i].reset(int(s), start=str(start), depth=float(depth))
             self.obs[i] = obs
             self.info[i] = 0.0
-            self.info[i, -2:] = (START_KINDS.index(start), depth)
+            self.info[i, len(STEP_INFO) :] = (START_KINDS.index(start), depth, PART_KINDS.index(self.tasks[i].cell.part.kind))
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         if tensordict is not None and "_reset" in tensordict.keys():
@@ -143,7 +147,7 @@ class BatchedAssemblyEnv(EnvBase):
             self.reward[i, 0] = r
             self.term[i, 0] = term
             self.trunc[i, 0] = trunc
-            self.info[i, :-2] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
+            self.info[i, : len(STEP_INFO)] = (info["is_success"], info["collision_force"], info["stiffness"], info["held"])
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict["action"].detach().numpy().astype(np.float64) * self.scale

@@ -1,20 +1,25 @@
 """The reverse curriculum (controller.hparams.reverse_starts; Florensa et al. 2017, "Reverse Curriculum Generation for
 Reinforcement Learning"): training episodes that start with the part held on a path from its seat back to its pick pose
 (AssemblyTask.reverse_path_point, depth 0 at the seat, 1 at the pick pose), first at the seat, where opening the hand
-seats it, then deeper as the deepest starts succeed. The frontier moves on by reverse_step each time reverse_window
-episodes started in its band [frontier - reverse_band, frontier] succeed at reverse_advance_at or more; it never moves
-back. The batched env draws the depths (BatchedAssemblyEnv._draw_depths); this decides where its frontier is."""
+seats it, then deeper as the deepest starts succeed. The frontier moves on by reverse_step each time a window of
+reverse_window episodes started in its band [frontier - reverse_band, frontier] succeeds at reverse_advance_at or more;
+it never moves back. reverse_gate per_kind (the default) takes the worst part kind's band success, each kind with at
+least KIND_MIN_SHARE of the window: pooled over the kinds, a frontier moves on while one kind (session 39: the gear, whose
+bore must be lowered around its pin before the hand opens) fails everywhere past some depth. The batched env draws the
+depths (BatchedAssemblyEnv._draw_depths); this decides where its frontier is."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field
 
 from tensordict import TensorDict
 
 from nasra.config import TrainConfig
+from nasra.envs.torchrl_env import PART_KINDS
 from nasra.task.assembly import START_KINDS
 
 REVERSE = START_KINDS.index("reverse")
+KIND_MIN_SHARE = 1 / 8  # per_kind: a kind decides once it has this share of the window's episodes
 
 
 @dataclass
@@ -23,41 +28,46 @@ class ReverseCurriculum:
     band: float
     advance_at: float
     window: int
+    gate: str = "per_kind"
     frontier: float = 0.0
-    band_episodes: int = 0  # since the last decision
-    band_successes: int = 0
+    counts: dict[str, list[int]] = field(default_factory=dict)  # part kind -> [band episodes, successes] since the last decision
 
     @classmethod
     def of(cls, hp: TrainConfig) -> ReverseCurriculum:
-        return cls(hp.reverse_step, hp.reverse_band, hp.reverse_advance_at, hp.reverse_window)
+        return cls(hp.reverse_step, hp.reverse_band, hp.reverse_advance_at, hp.reverse_window, hp.reverse_gate)
 
     def update(self, data: TensorDict) -> dict[str, float]:
-        """Count the batch's finished reverse episodes that started in the band; decide once a window is full (the
-        episodes past it count toward the next). Returns the metrics to log."""
+        """Count the batch's finished reverse episodes that started in the band, by part kind; decide once the window is
+        full (and, per_kind, each kind seen holds its share). Returns the metrics to log."""
         nxt = data["next"]
         done = nxt["done"].squeeze(-1)
-        start, depth, success = (nxt[k].squeeze(-1)[done] for k in ("start", "start_depth", "success"))
+        start, depth, success, kind = (nxt[k].squeeze(-1)[done] for k in ("start", "start_depth", "success", "part_kind"))
         in_band = (start == REVERSE) & (depth >= self.frontier - self.band - 1e-6)
-        self.band_episodes += int(in_band.sum())
-        self.band_successes += int((success[in_band] > 0.5).sum())
-        out = {}
-        if self.band_episodes >= self.window:
-            rate = self.band_successes / self.band_episodes
-            out["train/reverse_band_success"] = rate
-            if rate >= self.advance_at and self.frontier < 1.0:
-                self.frontier = min(1.0, self.frontier + self.step)
-            self.band_episodes = self.band_successes = 0
-        out["train/reverse_frontier"] = self.frontier
+        for k in kind[in_band].unique().tolist():
+            mine = in_band & (kind == k)
+            n, s = self.counts.setdefault(PART_KINDS[int(k)], [0, 0])
+            self.counts[PART_KINDS[int(k)]] = [n + int(mine.sum()), s + int((success[mine] > 0.5).sum())]
+        out = {"train/reverse_frontier": self.frontier}
         if (start == REVERSE).any():
             out["train/reverse_depth_mean"] = float(depth[start == REVERSE].mean())
+        total = sum(n for n, _ in self.counts.values())
+        if total < self.window or (self.gate == "per_kind" and min(n for n, _ in self.counts.values()) < KIND_MIN_SHARE * self.window):
+            return out
+        rates = {k: s / n for k, (n, s) in self.counts.items()}
+        rate = min(rates.values()) if self.gate == "per_kind" else sum(s for _, s in self.counts.values()) / total
+        out |= {"train/reverse_band_success": rate} | {f"train/reverse_band_success_{k}": r for k, r in rates.items()}
+        if rate >= self.advance_at and self.frontier < 1.0:
+            self.frontier = min(1.0, self.frontier + self.step)
+        out["train/reverse_frontier"] = self.frontier
+        self.counts = {}
         return out
 
-    def state_dict(self) -> dict[str, float | int]:
-        return asdict(self)
+    def state_dict(self) -> dict:
+        return {"frontier": self.frontier, "counts": {k: list(v) for k, v in self.counts.items()}}
 
     def load_state_dict(self, state: dict) -> None:
         self.frontier = float(state["frontier"])
-        self.band_episodes, self.band_successes = int(state["band_episodes"]), int(state["band_successes"])
+        self.counts = {k: [int(n), int(s)] for k, (n, s) in state.get("counts", {}).items()}
 
 
 def share_frontier(curriculum: ReverseCurriculum, collector, env) -> None:
@@ -68,4 +78,3 @@ def share_frontier(curriculum: ReverseCurriculum, collector, env) -> None:
     env.base_env.set_reverse_frontier(curriculum.frontier, curriculum.band)
     if isinstance(collector, WorkerCollection):
         collector.set_reverse_frontier(curriculum.frontier, curriculum.band)
-
