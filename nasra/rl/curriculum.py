@@ -45,22 +45,22 @@ class ReverseCurriculum:
         in_band = (start == REVERSE) & (depth >= self.frontier - self.band - 1e-6)
         for k in kind[in_band].unique().tolist():
             mine = in_band & (kind == k)
-            n, s = self.counts.setdefault(PART_KINDS[int(k)], [0, 0])
-            self.counts[PART_KINDS[int(k)]] = [n + int(mine.sum()), s + int((success[mine] > 0.5).sum())]
-        out = {"train/reverse_frontier": self.frontier}
+            tally = self.counts.setdefault(PART_KINDS[int(k)], [0, 0])
+            tally[0] += int(mine.sum())
+            tally[1] += int((success[mine] > 0.5).sum())
+        out = {}
         if (start == REVERSE).any():
             out["train/reverse_depth_mean"] = float(depth[start == REVERSE].mean())
         total = sum(n for n, _ in self.counts.values())
-        if total < self.window or (self.gate == "per_kind" and min(n for n, _ in self.counts.values()) < KIND_MIN_SHARE * self.window):
-            return out
-        rates = {k: s / n for k, (n, s) in self.counts.items()}
-        rate = min(rates.values()) if self.gate == "per_kind" else sum(s for _, s in self.counts.values()) / total
-        out |= {"train/reverse_band_success": rate} | {f"train/reverse_band_success_{k}": r for k, r in rates.items()}
-        if rate >= self.advance_at and self.frontier < 1.0:
-            self.frontier = min(1.0, self.frontier + self.step)
-        out["train/reverse_frontier"] = self.frontier
-        self.counts = {}
-        return out
+        full = total >= self.window and (self.gate == "pooled" or min(n for n, _ in self.counts.values()) >= KIND_MIN_SHARE * self.window)
+        if full:
+            rates = {k: s / n for k, (n, s) in self.counts.items()}
+            rate = min(rates.values()) if self.gate == "per_kind" else sum(s for _, s in self.counts.values()) / total
+            out |= {"train/reverse_band_success": rate} | {f"train/reverse_band_success_{k}": r for k, r in rates.items()}
+            if rate >= self.advance_at:
+                self.frontier = min(1.0, self.frontier + self.step)
+            self.counts = {}
+        return out | {"train/reverse_frontier": self.frontier}
 
     def state_dict(self) -> dict:
         return {"frontier": self.frontier, "counts": {k: list(v) for k, v in self.counts.items()}}

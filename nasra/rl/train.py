@@ -283,8 +283,10 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             frames += n
             metrics = batch_metrics(data)
             if curriculum is not None:
+                before = curriculum.frontier
                 metrics |= curriculum.update(data)
-                share_frontier(curriculum, collector, env)  # before the next batch is collected
+                if curriculum.frontier != before:
+                    share_frontier(curriculum, collector, env)  # before the next batch is collected
             t0 = time.perf_counter()
             torch.set_num_threads(hp.update_threads)  # the env threads wait for the update: its cores are free
             metrics |= learner.update(data, critic_only=iteration < hp.critic_warmup_iters)
