@@ -442,6 +442,41 @@ def test_the_tcp_floor_stops_a_straight_descent_where_the_open_tips_clear_the_ta
     assert jac[2, :6] @ qd_up > 0.0 and task.command_from_action(up).qd == pytest.approx(qd_up)  # a rising TCP: untouched
 
 
+@pytest.mark.parametrize("space", ["joint", "tool"])
+def test_a_constant_tool_action_moves_the_tool_straight_at_its_speed_and_a_joint_action_does_not(space):
+    """cell.action_space=tool: the six arm entries are the tool's twist (world frame), so a constant action along x moves
+    the TCP along x at 0.4 * tool_speed, its orientation held; the same action as joint velocities turns joint 1 alone and
+    swings the tool on an arc about the base (its path is neither along x nor straight)."""
+    task = AssemblyTask(compose_config("sim", ["cell.action_filter=1.0", "noise=off", "perturbation=off", f"cell.action_space={space}"]))
+    task.reset(seed=3)
+    d, tcp = task.data, task.ids.tcp
+    act = np.r_[0.4, np.zeros(5), 0.0]
+    for _ in range(3):  # the servos take up the speed
+        task.step(task.command_from_action(act))
+    p0, r0 = d.site_xpos[tcp].copy(), d.site_xmat[tcp].reshape(3, 3).copy()
+    for _ in range(10):
+        task.step(task.command_from_action(act))
+    move = d.site_xpos[tcp] - p0
+    off_x = np.degrees(np.arccos(move[0] / np.linalg.norm(move)))
+    turn = np.degrees(np.arccos(np.clip((np.trace(r0.T @ d.site_xmat[tcp].reshape(3, 3)) - 1) / 2, -1, 1)))
+    if space == "tool":
+        assert off_x < 3.0 and np.linalg.norm(move) / (10 * task.control_dt) == pytest.approx(0.4 * task.cfg.cell.tool_speed, rel=0.1)
+        assert turn < 1.0
+    else:
+        assert off_x > 30.0 and turn > 5.0
+
+
+def test_demonstrations_refuse_the_tool_action_space():
+    from nasra.rl.demos import ActionSpaceExpert
+
+    task = AssemblyTask(compose_config("sim", ["cell.action_space=tool"]))
+    obs, _ = task.reset(seed=0)
+    with pytest.raises(ValueError, match="cell.action_space=joint"):
+        ActionSpaceExpert(0.5).reset(task, obs)
+    with pytest.raises(ConfigError, match="cell.action_space"):
+        compose_config("sim", ["cell.action_space=cartesian"])
+
+
 @pytest.mark.parametrize(("failure", "precision"), [("end", 0.0), ("absorbing", 0.0), ("absorbing", 2.0)])
 def test_a_failure_is_charged_for_the_steps_left_only_when_absorbing(failure, precision):
     """reward.failure=absorbing: the step that knocks the part off the table also pays its distance cost (w1 R_task,

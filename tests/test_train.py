@@ -43,6 +43,10 @@ def test_smoke_run_checkpoint_loads_in_eval(tmp_path, capsys):
         main(["eval", "controller=ppo", f"controller.checkpoint={run_dir}", "eval.trials=1", "eval.workers=1", "cell.action_filter=0.5",
               f"hydra.run.dir={tmp_path / 'e2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
     assert exc.value.code == 2 and "trained with cell.action_filter=0.2" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # ... and an action space it was not trained in
+        main(["eval", "controller=ppo", f"controller.checkpoint={run_dir}", "eval.trials=1", "eval.workers=1", "cell.action_space=tool",
+              f"hydra.run.dir={tmp_path / 'e3'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}"])  # fmt: skip
+    assert exc.value.code == 2 and "trained with cell.action_space=joint" in capsys.readouterr().err
 
 
 def test_a_policy_saved_before_the_settings_were_recorded_counts_as_the_papers_mdp(tmp_path, capsys):

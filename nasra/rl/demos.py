@@ -46,6 +46,8 @@ class ActionSpaceExpert:
     def reset(self, task: AssemblyTask, obs: np.ndarray) -> None:
         if task.n_action != 7:
             raise ValueError("demonstrations are recorded for the paper coupling (7-D action)")
+        if task.cfg.cell.action_space != "joint":
+            raise ValueError("demonstrations are recorded as joint-velocity actions (cell.action_space=joint)")
         self.task = task
         self.limit = task.servo.speed_limit * self.jss
         self.exec_scale = action_scale(7, self.jss)

@@ -33,6 +33,7 @@ OVER_SEAT_HEIGHT = (0.045, 0.10)  # m above the seat: clear of the tallest seat 
 # gears, which catch tilted on the pin; session 39), up the axis to CARRY_HEIGHT, across to above the pick pose, down to it
 ENGAGED_HEIGHT = 0.01  # m above the seat
 CARRY_HEIGHT = 0.10  # m above the seat: the path's level between the seat and the pick pose
+TOOL_DAMPING = 0.05  # cell.action_space=tool: damped-least-squares lambda of the Jacobian inverse (the reactive expert's)
 REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, uniform on a disc of this radius, only where clear of the seat
 
 
@@ -235,7 +236,8 @@ class AssemblyTask:
 
     # ------------------------------------------------------------------ step
     def command_from_action(self, action: np.ndarray) -> Command:
-        """Policy action -> Command: [-1, 1] joint velocities scaled to the speed limits, alpha in
+        """Policy action -> Command: [-1, 1] joint velocities scaled to the speed limits (cell.action_space=tool: the tool's
+        twist, _tool_to_joints), alpha in
         [0, 1] mapped onto [alpha_min, alpha_max]; closure = alpha (paper coupling) or its own entry.
         With cell.action_filter w < 1 the joint entries applied are w * action + (1 - w) * the previous
         applied ones (prev_action, in the observation, so the state stays Markov)."""
@@ -246,20 +248,35 @@ class AssemblyTask:
         lo, hi = self.alpha_range
         alpha = lo + float(np.clip(a[6], 0.0, 1.0)) * (hi - lo)
         closure = alpha if self.n_action == 7 else float(np.clip(a[7], 0.0, 1.0))
-        qd = np.clip(a[:N_ARM], -1.0, 1.0) * self.servo.speed_limit
+        arm = np.clip(a[:N_ARM], -1.0, 1.0)
+        qd = self._tool_to_joints(arm) if self.cfg.cell.action_space == "tool" else arm * self.servo.speed_limit
         if self.cfg.cell.tcp_floor:
             qd = self._above_floor(qd)
         return Command(alpha, closure, qd=qd, action=a)
+
+    def _arm_jacobian(self) -> np.ndarray:
+        """The TCP site's 6 x 6 Jacobian (linear; angular) over the arm joints at the true q: the robot controller's own
+        encoders, not the policy's noisy observation."""
+        jac = self.jac
+        mujoco.mj_jacSite(self.model, self.data, jac[:3], jac[3:], self.ids.tcp)
+        return jac[:, :N_ARM]
+
+    def _tool_to_joints(self, arm: np.ndarray) -> np.ndarray:
+        """cell.action_space=tool: the six arm entries in [-1, 1] as the tool's twist in the world frame (linear times
+        cell.tool_speed m/s, angular times cell.tool_rate rad/s) -> the joint velocities that make it (damped least
+        squares), clipped to the speed limits. A constant action then moves the tool the same way anywhere in the
+        workspace, where a joint-velocity action's effect on the tool turns with the arm's configuration."""
+        c = self.cfg.cell
+        twist = np.concatenate([arm[:3] * c.tool_speed, arm[3:] * c.tool_rate])
+        limit = self.servo.speed_limit
+        return np.clip(dls(self._arm_jacobian(), twist, TOOL_DAMPING), -limit, limit)
 
     def _above_floor(self, qd: np.ndarray) -> np.ndarray:
         """cell.tcp_floor: qd changed so that the TCP's vertical speed is at least what keeps it at or above
         MIN_TCP_Z over one control step, the other five components of its twist (J qd) unchanged; qd itself
         when it already keeps the TCP there. The change is J^-1 (damped) of the vertical correction."""
-        m, d = self.model, self.data
-        jac = self.jac
-        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], self.ids.tcp)
-        j = jac[:, :N_ARM]
-        v_min = (MIN_TCP_Z - d.site_xpos[self.ids.tcp][2]) / self.control_dt
+        j = self._arm_jacobian()
+        v_min = (MIN_TCP_Z - self.data.site_xpos[self.ids.tcp][2]) / self.control_dt
         vz = float(j[2] @ qd)
         if vz >= v_min:
             return qd
@@ -412,9 +429,7 @@ class AssemblyTask:
         m, d = self.model, self.data
         mujoco.mj_mulM(m, d, self.mass_vec, d.qacc)
         tau = (self.mass_vec + d.qfrc_bias - d.qfrc_actuator - d.qfrc_passive)[:N_ARM]
-        jac = self.jac
-        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], self.ids.tcp)
-        j = jac[:, :N_ARM]
+        j = self._arm_jacobian()
         return np.linalg.solve(j @ j.T + 1e-4 * np.eye(6), j @ tau)
 
     def _observe(self) -> np.ndarray:

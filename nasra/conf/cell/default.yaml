@@ -4,6 +4,10 @@ reach_tol: 0.03      # reach: success distance, m
 reach_height: 0.1    # reach: target above the grasp point, m
 timestep: 0.002        # physics step, s
 action_filter: 0.2     # policies' joint-velocity actions applied as w*a + (1-w)*previous (a first-order filter, 0.18 s at 0.2); 1 = as given (the paper)
+action_space: joint    # joint: a policy's six arm entries are joint velocities (the paper); tool: the tool's twist in the world frame
+                       # (linear, angular), turned into joint velocities by damped least squares on the arm Jacobian, as a UR's speedl
+tool_speed: 0.5        # tool: the linear entries' 1.0 before the policy's joint_speed_scale, m/s (0.25 m/s at the default 0.5)
+tool_rate: 2.0         # tool: the angular entries' 1.0 before joint_speed_scale, rad/s
 tcp_floor: false       # true: a safety plane for policies' joint-velocity actions: their component that would take the TCP below the height where the open tips touch the table (gripper.MIN_TCP_Z) is projected out; false: the paper
 control_hz: 25.0       # policy rate, the paper's 25 Hz -> 20 physics steps per action
 horizon_s: 10.0        # episode time limit, s (truncation, not termination)
