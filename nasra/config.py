@@ -246,6 +246,7 @@ class ServerConfig:
 
 
 REVERSE_GATES = ("per_kind", "pooled")  # controller.hparams.reverse_gate (nasra.rl.curriculum)
+REVERSE_ENDS = {"in_hand": 1.0, "pick": 2.0}  # controller.hparams.reverse_end -> the deepest frontier (AssemblyTask.reset's depth)
 
 
 @dataclass
@@ -299,6 +300,7 @@ class TrainConfig:
     reverse_advance_at: float = 0.5  # reverse: the band's success rate that moves the frontier on
     reverse_window: int = 64  # reverse: band episodes per decision
     reverse_gate: str = "per_kind"  # reverse: per_kind (the worst part kind's band success decides) or pooled (all episodes')
+    reverse_end: str = "in_hand"  # reverse: where the path ends: in_hand (depth 1, held at the pick pose) or pick (depth 2: on past it with the hand open, back to the pick start)
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
 
 
@@ -467,6 +469,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     for k in ("reverse_step", "reverse_band", "reverse_advance_at"):
         _check(0 < getattr(hp, k) <= 1, f"controller.hparams.{k}", f"must lie in (0, 1], got {getattr(hp, k)}")
     _check(hp.reverse_window >= 1, "controller.hparams.reverse_window", f"must be >= 1, got {hp.reverse_window}")
+    _check(hp.reverse_end in REVERSE_ENDS, "controller.hparams.reverse_end", f"one of {', '.join(REVERSE_ENDS)}, got '{hp.reverse_end}'")
     _check(hp.reverse_gate in REVERSE_GATES, "controller.hparams.reverse_gate", f"one of {', '.join(REVERSE_GATES)}, got '{hp.reverse_gate}'")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")

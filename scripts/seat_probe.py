@@ -56,8 +56,8 @@ def main(n: int, overrides: list[str]) -> None:
             depth = float(overrides[1])
         except (IndexError, ValueError):
             depth = -1.0
-        if start != "reverse" or not 0.0 <= depth <= 1.0:
-            _bad_input("--depth: a number in [0, 1], after --start reverse")
+        if start != "reverse" or not 0.0 <= depth <= 2.0:
+            _bad_input("--depth: a number in [0, 2] (past 1: the hand open), after --start reverse")
         overrides = overrides[2:]
     try:
         cfg = compose_config("eval", overrides)

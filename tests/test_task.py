@@ -387,6 +387,33 @@ def test_reverse_start_holds_the_part_on_its_path_and_an_open_hand_seats_it_from
         train_hparams(compose_config("train", ["controller=ppo", "controller.hparams.over_seat_starts=0.5", "controller.hparams.reverse_starts=0.6"]))
 
 
+def test_reverse_starts_past_depth_one_open_the_hand_on_the_way_back_to_the_pick_start():
+    """controller.hparams.reverse_end=pick: just past depth 1 the open hand stands at the grasp pose, where closing it
+    grasps the part; deeper it stands higher and nearer home, nothing touching the part (which stays put while the arm
+    holds still); depth 2 is the pick start's arm pose exactly."""
+    cfg = compose_config("sim", ["noise=off", "perturbation=off"])
+    task = AssemblyTask(cfg)
+    for seed in (0, 1, 3):  # housing, gear, shaft
+        task.reset(seed, start="pick")
+        home, lying = task.data.qpos[:6].copy(), task.data.xpos[task.ids.part_body].copy()
+        task.reset(seed, start="reverse", depth=2.0)
+        np.testing.assert_allclose(task.data.qpos[:6], home)
+        heights, to_home = [], []
+        for depth in (1.0001, 1.15, 1.5, 1.9):
+            task.reset(seed, start="reverse", depth=depth)
+            d = task.data
+            heights.append(d.site_xpos[task.ids.tcp][2])
+            to_home.append(np.linalg.norm(d.qpos[:6] - home))
+            assert not task.held and task.meter.fingers_on_part() == 0
+            for _ in range(10):
+                task.step(task.command_from_action(np.zeros(7)))
+            assert np.linalg.norm(d.xpos[task.ids.part_body] - lying) < 0.002 and task.peak_collision == 0.0
+        assert heights[1] > heights[0] + 0.05 and to_home == sorted(to_home, reverse=True)
+        task.reset(seed, start="reverse", depth=1.0001)
+        held = [task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]["held"] for _ in range(12)]
+        assert held[-1], f"seed {seed} ({task.cell.part.kind}): closing at depth 1+ did not grasp"
+
+
 def test_regulator_lag_follows_a_first_order_step_response_and_is_observed():
     """gripper.response_s: alpha = closure after n held steps is 1 - exp(-n dt / tau), it enters the
     observation, and the fingers curl in more slowly than with the instant regulator."""

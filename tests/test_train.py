@@ -321,6 +321,8 @@ def test_reverse_curriculum_moves_its_frontier_only_when_its_band_succeeds():
     """pooled: a window of 4 band episodes at >= 50 % moves the frontier on by its step; a failing window keeps it; episodes
     below the band, other starts, and windows not yet full do not decide. per_kind: the worst kind decides, and only once
     each kind seen has its share of the window."""
+    from nasra.cli import compose_config
+    from nasra.config import train_hparams
     from nasra.rl.curriculum import REVERSE, ReverseCurriculum
 
     cur = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4, gate="pooled")
@@ -341,6 +343,11 @@ def test_reverse_curriculum_moves_its_frontier_only_when_its_band_succeeds():
     out = per_kind.update(_episode_ends([REVERSE] * 4, [0.0] * 4, [1.0, 0.0, 0.0, 0.0], kinds[12:]))  # 13 of 16 pooled, gears 1 of 4
     assert per_kind.frontier == 0.0 and out["train/reverse_band_success"] == pytest.approx(0.25)
     assert out["train/reverse_band_success_shaft"] == 1.0 and per_kind.counts == {}
+    for end, deepest in (("in_hand", 1.0), ("pick", 2.0)):  # the frontier stops at the path's end
+        capped = ReverseCurriculum.of(train_hparams(compose_config("train", ["controller=ppo", f"controller.hparams.reverse_end={end}"])))
+        capped.frontier, capped.window, capped.gate = deepest - 0.01, 1, "pooled"
+        capped.update(_episode_ends([REVERSE], [deepest - 0.01], [1.0]))
+        assert capped.frontier == deepest
 
 
 def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):

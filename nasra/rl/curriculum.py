@@ -1,7 +1,8 @@
 """The reverse curriculum (controller.hparams.reverse_starts; Florensa et al. 2017, "Reverse Curriculum Generation for
 Reinforcement Learning"): training episodes that start with the part held on a path from its seat back to its pick pose
-(AssemblyTask.reverse_path_point, depth 0 at the seat, 1 at the pick pose), first at the seat, where opening the hand
-seats it, then deeper as the deepest starts succeed. The frontier moves on by reverse_step each time a window of
+(AssemblyTask.reverse_path_point, depth 0 at the seat, 1 at the pick pose; with reverse_end=pick on to depth 2, the hand
+open on the way back to the pick start), first at the seat, where opening the hand seats it, then deeper as the deepest
+starts succeed. The frontier moves on by reverse_step each time a window of
 reverse_window episodes started in its band [frontier - reverse_band, frontier] succeeds at reverse_advance_at or more;
 it never moves back. reverse_gate per_kind (the default) takes the worst part kind's band success, each kind with at
 least KIND_MIN_SHARE of the window: pooled over the kinds, a frontier moves on while one kind (session 39: the gear, whose
@@ -14,7 +15,7 @@ from dataclasses import dataclass, field
 
 from tensordict import TensorDict
 
-from nasra.config import TrainConfig
+from nasra.config import REVERSE_ENDS, TrainConfig
 from nasra.envs.torchrl_env import PART_KINDS
 from nasra.task.assembly import START_KINDS
 
@@ -29,12 +30,13 @@ class ReverseCurriculum:
     advance_at: float
     window: int
     gate: str = "per_kind"
+    end: float = 1.0  # the deepest frontier: 1, the in-hand start; 2, past it with the hand open to the pick start (reverse_end)
     frontier: float = 0.0
     counts: dict[str, list[int]] = field(default_factory=dict)  # part kind -> [band episodes, successes] since the last decision
 
     @classmethod
     def of(cls, hp: TrainConfig) -> ReverseCurriculum:
-        return cls(hp.reverse_step, hp.reverse_band, hp.reverse_advance_at, hp.reverse_window, hp.reverse_gate)
+        return cls(hp.reverse_step, hp.reverse_band, hp.reverse_advance_at, hp.reverse_window, hp.reverse_gate, REVERSE_ENDS[hp.reverse_end])
 
     def update(self, data: TensorDict) -> dict[str, float]:
         """Count the batch's finished reverse episodes that started in the band, by part kind; decide once the window is
@@ -58,7 +60,7 @@ class ReverseCurriculum:
             rate = min(rates.values()) if self.gate == "per_kind" else sum(s for _, s in self.counts.values()) / total
             out |= {"train/reverse_band_success": rate} | {f"train/reverse_band_success_{k}": r for k, r in rates.items()}
             if rate >= self.advance_at:
-                self.frontier = min(1.0, self.frontier + self.step)
+                self.frontier = min(self.end, self.frontier + self.step)
             self.counts = {}
         return out | {"train/reverse_frontier": self.frontier}
 

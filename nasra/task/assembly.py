@@ -35,6 +35,10 @@ ENGAGED_HEIGHT = 0.01  # m above the seat
 CARRY_HEIGHT = 0.10  # m above the seat: the path's level between the seat and the pick pose
 TOOL_DAMPING = 0.05  # cell.action_space=tool: damped-least-squares lambda of the Jacobian inverse (the reactive expert's)
 REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, uniform on a disc of this radius, only where clear of the seat
+# reverse starts past depth 1 (controller.hparams.reverse_end=pick; _open_hand_at): the hand open, on the pick start's approach
+# run backwards, from the grasp pose (depth 1, open) straight up by CARRY_HEIGHT (the open tips clear the 9 cm shaft), then
+# on a line in joint space to the trial's home pose (depth 2: the pick start itself)
+REVERSE_DEPTH_MAX = 2.0
 
 
 @dataclass
@@ -109,7 +113,8 @@ class AssemblyTask:
         """A new episode from trial seed `seed`. start (START_KINDS): pick, the trial as drawn (every evaluation);
         the training curricula in_hand, the part already grasped at its pick pose (_grasp_at_start),
         over_seat, grasped and then carried, hand and all, to a random point above its seat (_move_over_seat), or
-        reverse, grasped and carried to the point `depth` (0: at the seat, 1: the pick pose) along reverse_path_point's path."""
+        reverse, grasped and carried to the point `depth` (0: at the seat, 1: the pick pose) along reverse_path_point's path, or
+        past 1 with the hand open on the way back to the home pose (_open_hand_at; 2: the pick start)."""
         cfg = self.cfg
         self.seed = seed
         scene, self.noise_rng, push_rng = trial_streams(seed)
@@ -140,11 +145,14 @@ class AssemblyTask:
         self.prev_action = np.zeros(self.n_action)
         if start not in START_KINDS:
             raise ValueError(f"start must be one of {START_KINDS}, got {start!r}")
+        open_hand = start == "reverse" and depth > 1.0
         if start != "pick":
-            self._grasp_at_start()
+            self._grasp_at_start(close=not open_hand)
         if start == "over_seat":
             self._move_over_seat(np.random.default_rng([seed, 0x5EA7]))
-        if start == "reverse":
+        if open_hand:
+            self._open_hand_at(min(depth, REVERSE_DEPTH_MAX) - 1.0, home)
+        elif start == "reverse":
             self._carry_to(self.reverse_path_point(depth, np.random.default_rng([seed, 0xBAC4])))
         if self.perception is not None:
             self.perception.reset(m, d, seed, self.cell.geometry)
@@ -163,9 +171,9 @@ class AssemblyTask:
         self.grasped = fingers >= self.cfg.reward.grasp_fingers
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
-    def _grasp_at_start(self, close_steps: int = 8) -> None:
+    def _grasp_at_start(self, close: bool = True, close_steps: int = 8) -> None:
         """The arm put by IK at the grasp pose over the part (tool down, open fingers around it, at rest),
-        then alpha = closure ramped to 1 over close_steps control steps with the arm servo holding still;
+        then (close) alpha = closure ramped to 1 over close_steps control steps with the arm servo holding still;
         no pushes meanwhile. The clock then restarts at zero, and the previous action is the closed grip."""
         m, d = self.model, self.data
         arm = ArmKinematics(m)
@@ -173,6 +181,8 @@ class AssemblyTask:
         d.qpos[:N_ARM] = arm.solve(d.qpos[:N_ARM], self.grasp_point(), tool_down(tool_yaw(rot)), iters=50)
         d.qvel[:] = 0.0
         mujoco.mj_forward(m, d)
+        if not close:
+            return
         lo, hi = self.alpha_range
         for k in range(1, close_steps + 1):
             f = k / close_steps
@@ -204,6 +214,31 @@ class AssemblyTask:
         clear = 1.0 if k > 0 else float(np.clip((point[2] - seat[2] - OVER_SEAT_HEIGHT[0]) / (CARRY_HEIGHT - OVER_SEAT_HEIGHT[0]), 0.0, 1.0))
         radius, angle = clear * REVERSE_JITTER * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi)
         return point + np.array([radius * np.cos(angle), radius * np.sin(angle), 0.0])
+
+    def _open_hand_at(self, f: float, home: np.ndarray) -> None:
+        """After _grasp_at_start(close=False), the open hand at the grasp pose: the arm put f of the way (0: there, 1: the
+        trial's home pose) back along the approach, first straight up by CARRY_HEIGHT (IK, the tool's rotation kept), then
+        on a line in joint space to home, each segment's share of f its share of the tool's path (the second by its chord).
+        The part stays where it lies; the fingers are put in their open rest shape (spread: at the model's straight zero
+        pose they would touch a gear or housing at the grasp pose), as at a pick start (whose arm pose f = 1 is)."""
+        m, d = self.model, self.data
+        rest = self.cfg.gripper.rest_angles(0.0)
+        for finger in range(names.N_FINGERS):
+            for seg, angle in enumerate(rest):
+                d.qpos[m.jnt_qposadr[m.joint(names.finger_joint(finger, seg)).id]] = angle
+        arm = ArmKinematics(m)
+        tcp, rot = arm.update(d.qpos[:N_ARM])
+        up = np.array([0.0, 0.0, CARRY_HEIGHT])
+        q_up = arm.solve(d.qpos[:N_ARM], tcp + up, rot, iters=100)
+        across = float(np.linalg.norm(arm.update(home)[0] - (tcp + up)))
+        s = f * (CARRY_HEIGHT + across)
+        if s <= CARRY_HEIGHT:
+            q = arm.solve(d.qpos[:N_ARM], tcp + up * (s / CARRY_HEIGHT), rot, iters=100)
+        else:
+            q = q_up + (s - CARRY_HEIGHT) / across * (home - q_up)
+        d.qpos[:N_ARM] = q
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
 
     def _carry_to(self, goal: np.ndarray, settle_steps: int = 4) -> None:
         """After _grasp_at_start: the arm put by IK where the held part's base is at `goal` (the tool's rotation kept), the

@@ -54,5 +54,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   reverse_band: 0.05           # reverse: half the reverse starts lie in [frontier - band, frontier], half in [0, frontier]
   reverse_advance_at: 0.5      # reverse: the band's success rate that moves the frontier on
   reverse_window: 64           # reverse: band episodes per decision
+  reverse_end: in_hand         # reverse: in_hand, the path ends held at the pick pose (depth 1); pick, it goes on with the hand open
+                               # at the grasp pose, up 10 cm and back to the home pose (depth 2: the pick start, the curriculum's last stage)
   reverse_gate: per_kind       # reverse: per_kind, the worst part kind's band success decides (each kind at least 1/8 of the window);
                                # pooled, all band episodes' (session 39's run R: the frontier moved on while every gear failed)
