@@ -25,6 +25,7 @@ from nasra.task.metrics import ContactMeter, tilt_deg
 from nasra.task.uncertainty import PushSchedule, randomize_part, trial_streams
 
 N_ARM = 6
+TOOL_DAMPING = 0.05  # cell.action_space=tool: damped-least-squares lambda of the Jacobian inverse (the reactive expert's)
 START_KINDS = ("pick", "in_hand", "over_seat", "reverse")  # AssemblyTask.reset's start: the trial's own, or a training curriculum's
 OVER_SEAT_RADIUS = 0.06  # m: an over_seat start puts the held part's base within this of the seat axis (uniform on the disc)
 OVER_SEAT_HEIGHT = (0.045, 0.10)  # m above the seat: clear of the tallest seat feature (the 3.5 cm pin)
@@ -33,7 +34,6 @@ OVER_SEAT_HEIGHT = (0.045, 0.10)  # m above the seat: clear of the tallest seat 
 # gears, which catch tilted on the pin; session 39), up the axis to CARRY_HEIGHT, across to above the pick pose, down to it
 ENGAGED_HEIGHT = 0.01  # m above the seat
 CARRY_HEIGHT = 0.10  # m above the seat: the path's level between the seat and the pick pose
-TOOL_DAMPING = 0.05  # cell.action_space=tool: damped-least-squares lambda of the Jacobian inverse (the reactive expert's)
 REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, uniform on a disc of this radius, only where clear of the seat
 # reverse starts past depth 1 (controller.hparams.reverse_end=pick; _open_hand_at): the hand open, on the pick start's approach
 # run backwards, from the grasp pose (depth 1, open) straight up by CARRY_HEIGHT (the open tips clear the 9 cm shaft), then
@@ -174,7 +174,8 @@ class AssemblyTask:
     def _grasp_at_start(self, close: bool = True, close_steps: int = 8) -> None:
         """The arm put by IK at the grasp pose over the part (tool down, open fingers around it, at rest),
         then (close) alpha = closure ramped to 1 over close_steps control steps with the arm servo holding still;
-        no pushes meanwhile. The clock then restarts at zero, and the previous action is the closed grip."""
+        no pushes meanwhile. The clock then restarts at zero, and the previous action is the closed grip. Without close: the
+        open hand left there, at rest, the pick start's previous action (zero) kept."""
         m, d = self.model, self.data
         arm = ArmKinematics(m)
         _, rot = arm.update(d.qpos[:N_ARM])
