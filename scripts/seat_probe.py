@@ -1,7 +1,8 @@
 """How close does a policy bring the held part to its seat, and how? Replays eval trials and prints, per trial,
 the closest approach of the held part (lateral distance from the seat axis and height above the seat), the share
-of held steps on which the part was on the table (dragged, not carried) and where the part ended; then medians
-by part kind:
+of held steps on which the part was on the table (dragged, not carried), where the hand first let go of it (the control
+step, and the part's lateral offset and height just after: a policy that drops the part from high up shows here) and
+where the part ended; then medians by part kind:
 
     MUJOCO_GL=egl python scripts/seat_probe.py 24 [--start over_seat | --start reverse --depth D] controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
 
@@ -36,6 +37,11 @@ def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: floa
     if held.any():
         closest = np.argmin(np.hypot(s[held, 2], s[held, 3]))
         row |= {"closest_lateral_cm": 100 * s[held][closest, 2], "closest_height_cm": 100 * s[held][closest, 3], "held_on_table": s[held, 1].mean()}
+    held_at_start = start != "pick" and not (start == "reverse" and depth > 1.0)  # the curricula's held starts
+    let_go = np.flatnonzero(np.r_[held_at_start, held[:-1]] & ~held)  # s[k]: after control step k + 1
+    if let_go.size:
+        k = let_go[0]
+        row |= {"release_step": int(k + 1), "release_lateral_cm": 100 * s[k, 2], "release_height_cm": 100 * s[k, 3]}
     return row | {"final_lateral_cm": 100 * s[-1, 2], "final_height_cm": 100 * s[-1, 3]}
 
 
@@ -68,7 +74,7 @@ def main(n: int, overrides: list[str]) -> None:
     pd.set_option("display.width", 200)
     print(rows.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     print("\nmedians by part kind (trials in which the part was held):")
-    cols = ["closest_lateral_cm", "closest_height_cm", "held_on_table", "final_lateral_cm"]
+    cols = ["closest_lateral_cm", "closest_height_cm", "held_on_table", "release_step", "release_height_cm", "final_lateral_cm"]
     print(rows[rows.held_steps > 0].groupby("kind")[cols].median().to_string(float_format=lambda x: f"{x:.2f}"))
     seated = rows.groupby("kind")["success"].agg(["sum", "count"])
     print("\nseated: " + ", ".join(f"{k} {int(r['sum'])}/{int(r['count'])}" for k, r in seated.iterrows()))
