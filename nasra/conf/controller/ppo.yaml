@@ -29,6 +29,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   hidden: [256, 256]           # MLP widths of actor and critic
   init_log_std: -1.0           # initial log std of the action distribution (before tanh)
   init_alpha: 0.2              # initial mode of alpha (null: 0.5, the middle of [0, 1]); 0.2: an open, compliant hand to start; 0.75 starts with a grip that holds a part
+                               # (held-start curricula: with 0.2 the policy lets go at once and drops the part, reports/README.md session 40)
   reward_scale: 0.1            # the learner sees Eq. 1's reward times this (returns of order 10, not 100)
   joint_speed_scale: 0.5       # policy action 1.0 = this fraction of the pi rad/s joint speed limit
   checkpoint_every_frames: 100000  # atomic checkpoint period
