@@ -472,7 +472,7 @@ def test_the_tcp_floor_stops_a_straight_descent_where_the_open_tips_clear_the_ta
 @pytest.mark.parametrize("space", ["joint", "tool"])
 def test_a_constant_tool_action_moves_the_tool_straight_at_its_speed_and_a_joint_action_does_not(space):
     """cell.action_space=tool: the six arm entries are the tool's twist (world frame), so a constant action along x moves
-    the TCP along x at 0.4 * tool_speed, its orientation held; the same action as joint velocities turns joint 1 alone and
+    the TCP along x at 0.4 * tool_speed, its orientation held; the same action as joint velocities turns the base joint alone and
     swings the tool on an arc about the base (its path is neither along x nor straight)."""
     task = AssemblyTask(compose_config("sim", ["cell.action_filter=1.0", "noise=off", "perturbation=off", f"cell.action_space={space}"]))
     task.reset(seed=3)
