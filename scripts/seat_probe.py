@@ -20,7 +20,7 @@ import pandas as pd
 from nasra.cli import UserError, compose_config
 from nasra.control import make_controller
 from nasra.rollout import run_episode
-from nasra.task.assembly import START_KINDS, AssemblyTask
+from nasra.task.assembly import START_KINDS, AssemblyTask, starts_held
 
 
 def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: float) -> dict:
@@ -37,8 +37,7 @@ def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: floa
     if held.any():
         closest = np.argmin(np.hypot(s[held, 2], s[held, 3]))
         row |= {"closest_lateral_cm": 100 * s[held][closest, 2], "closest_height_cm": 100 * s[held][closest, 3], "held_on_table": s[held, 1].mean()}
-    held_at_start = start != "pick" and not (start == "reverse" and depth > 1.0)  # the curricula's held starts
-    let_go = np.flatnonzero(np.r_[held_at_start, held[:-1]] & ~held)  # s[k]: after control step k + 1
+    let_go = np.flatnonzero(np.r_[starts_held(start, depth), held[:-1]] & ~held)  # s[k]: after control step k + 1
     if let_go.size:
         k = let_go[0]
         row |= {"release_step": int(k + 1), "release_lateral_cm": 100 * s[k, 2], "release_height_cm": 100 * s[k, 3]}

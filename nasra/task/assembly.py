@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from nasra import names
-from nasra.config import NasraConfig
+from nasra.config import REVERSE_ENDS, NasraConfig
 from nasra.control.hybrid import ArmServo, Command
 from nasra.control.ik import ArmKinematics, dls, tool_down, tool_yaw
 from nasra.perception import latent_shape, make_perception
@@ -37,8 +37,13 @@ CARRY_HEIGHT = 0.10  # m above the seat: the path's level between the seat and t
 REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, uniform on a disc of this radius, only where clear of the seat
 # reverse starts past depth 1 (controller.hparams.reverse_end=pick; _open_hand_at): the hand open, on the pick start's approach
 # run backwards, from the grasp pose (depth 1, open) straight up by CARRY_HEIGHT (the open tips clear the 9 cm shaft), then
-# on a line in joint space to the trial's home pose (depth 2: the pick start itself)
-REVERSE_DEPTH_MAX = 2.0
+# on a line in joint space to the trial's home pose (depth REVERSE_ENDS["pick"] = 2: the pick start itself)
+
+
+def starts_held(start: str, depth: float = 0.0) -> bool:
+    """Whether AssemblyTask.reset(start=start, depth=depth) begins with the part grasped: every curriculum start but the
+    pick start's and a reverse start's past depth 1 (the hand open on its way back to the pick start)."""
+    return start != "pick" and not (start == "reverse" and depth > REVERSE_ENDS["in_hand"])
 
 
 @dataclass
@@ -145,13 +150,13 @@ class AssemblyTask:
         self.prev_action = np.zeros(self.n_action)
         if start not in START_KINDS:
             raise ValueError(f"start must be one of {START_KINDS}, got {start!r}")
-        open_hand = start == "reverse" and depth > 1.0
+        hand_closed = starts_held(start, depth)
         if start != "pick":
-            self._grasp_at_start(close=not open_hand)
+            self._grasp_at_start(close=hand_closed)
         if start == "over_seat":
             self._move_over_seat(np.random.default_rng([seed, 0x5EA7]))
-        if open_hand:
-            self._open_hand_at(min(depth, REVERSE_DEPTH_MAX) - 1.0, home)
+        if start == "reverse" and not hand_closed:
+            self._open_hand_at(min(depth, REVERSE_ENDS["pick"]) - REVERSE_ENDS["in_hand"], home)
         elif start == "reverse":
             self._carry_to(self.reverse_path_point(depth, np.random.default_rng([seed, 0xBAC4])))
         if self.perception is not None:
@@ -223,21 +228,16 @@ class AssemblyTask:
         The part stays where it lies; the fingers are put in their open rest shape (spread: at the model's straight zero
         pose they would touch a gear or housing at the grasp pose), as at a pick start (whose arm pose f = 1 is)."""
         m, d = self.model, self.data
-        rest = self.cfg.gripper.rest_angles(0.0)
-        for finger in range(names.N_FINGERS):
-            for seg, angle in enumerate(rest):
-                d.qpos[m.jnt_qposadr[m.joint(names.finger_joint(finger, seg)).id]] = angle
+        finger_joints = m.actuator_trnid[self.drive.ids, 0]  # the drive's actuators, finger by finger, link by link
+        d.qpos[m.jnt_qposadr[finger_joints]] = np.tile(self.cfg.gripper.rest_angles(0.0), names.N_FINGERS)
         arm = ArmKinematics(m)
-        tcp, rot = arm.update(d.qpos[:N_ARM])
+        q_grasp = d.qpos[:N_ARM].copy()
+        tcp, rot = arm.update(q_grasp)
         up = np.array([0.0, 0.0, CARRY_HEIGHT])
-        q_up = arm.solve(d.qpos[:N_ARM], tcp + up, rot, iters=100)
         across = float(np.linalg.norm(arm.update(home)[0] - (tcp + up)))
         s = f * (CARRY_HEIGHT + across)
-        if s <= CARRY_HEIGHT:
-            q = arm.solve(d.qpos[:N_ARM], tcp + up * (s / CARRY_HEIGHT), rot, iters=100)
-        else:
-            q = q_up + (s - CARRY_HEIGHT) / across * (home - q_up)
-        d.qpos[:N_ARM] = q
+        q_up = arm.solve(q_grasp, tcp + up * min(1.0, s / CARRY_HEIGHT), rot, iters=100)
+        d.qpos[:N_ARM] = q_up + max(0.0, s - CARRY_HEIGHT) / across * (home - q_up)
         d.qvel[:] = 0.0
         mujoco.mj_forward(m, d)
 
