@@ -20,6 +20,7 @@ ACTION_SPACES = ("joint", "tool")
 UNHELD_SEAT = ("current", "at_release", "no_gain")
 GRASP_TERMS = ("first_stage", "both_stages")
 FAILURES = ("end", "absorbing")
+SEAT_PATHS = ("euclid", "manhattan")
 INITS = ("scratch", "bc", "policy")
 BC_LOSSES = ("mse", "nll")
 BC_SCHEDULES = ("cosine", "constant")
@@ -182,6 +183,7 @@ class RewardConfig:
     grasp_term: str = "first_stage"  # R_task's tool-to-grasp-pose distance: first_stage (until the part is held, the paper's staging) or both_stages (while held too: an off-centre grasp costs its offset through the carry)
     seat_when_lifted: bool = False  # R_task's part-to-seat term moves only while the held part is off the table (with unheld_seat at_release or no_gain): dragging a held part along the table earns nothing, only lifting it toward the seat does
     seat_approach_height: float = 0.0  # m (0: the straight line, the paper): R_task's seat distance, outside the seat's lateral tolerance, runs via the point this high above the seat, so a part is lifted over the pin, sleeve or boss (3.5, 3.0, 1.5 cm) before it is lowered (nasra.task.rewards.seat_path_distance)
+    seat_path: str = "euclid"  # how seat_approach_height's leg to the point above the seat is measured: euclid (the straight line) or manhattan (lateral distance to the axis plus height from that point: centring earns 1:1 at any height; nasra.task.rewards.seat_path_distance)
     grasp_fingers: int = 2  # fingers pressing on the part for R_task's hand-over to the seat stage (and hold_potential's Phi): 2 counts a two-finger pinch, 3 only an enveloping grasp; "held" in the metrics and stats stays >= 2
     failure: str = "absorbing"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its distance cost, w1 R_task plus any seat-precision cost, charged for every step left to the horizon; nasra.task.rewards.absorbing_term)
     seat_precision: float = 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / seat_precision_scale) of R_task's seat distance d, steep near the seat where R_task's linear distance earns little (nasra.task.rewards.precision_term)
@@ -532,6 +534,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.reward.grasp_term in GRASP_TERMS, "reward.grasp_term", f"unknown '{c.reward.grasp_term}' (choose from {', '.join(GRASP_TERMS)})")
     _check(not (c.reward.seat_when_lifted and c.reward.unheld_seat == "current"), "reward.seat_when_lifted", "needs reward.unheld_seat at_release or no_gain (under current the seat term always moves)")
     _check(c.reward.seat_approach_height >= 0, "reward.seat_approach_height", f"a height above the seat, m (0: off), got {c.reward.seat_approach_height}")
+    _check(c.reward.seat_path in SEAT_PATHS, "reward.seat_path", f"unknown '{c.reward.seat_path}' (choose from {', '.join(SEAT_PATHS)})")
     _check(c.reward.seat_precision_scale > 0, "reward.seat_precision_scale", f"a distance, m (> 0), got {c.reward.seat_precision_scale}")
     _check(c.reward.grasp_fingers in (2, 3), "reward.grasp_fingers", f"must be 2 or 3 (of the hand's three fingers), got {c.reward.grasp_fingers}")
     _check(c.reward.failure in FAILURES, "reward.failure", f"unknown '{c.reward.failure}' (choose from {', '.join(FAILURES)})")

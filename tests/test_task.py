@@ -106,15 +106,33 @@ def test_seat_approach_height_makes_lifting_over_the_pin_pay_where_the_straight_
     assert path(seat + [0.004, 0.0, 0.02]) == pytest.approx(np.hypot(0.004, 0.02))  # inside the funnel: straight down
 
 
-def test_the_task_charges_the_seat_path_under_seat_approach_height():
-    """A held gear's R_task is minus the path over the seat, computed from the true state, at every step."""
-    task = AssemblyTask(compose_config("sim", ["reward.seat_approach_height=0.04", "reward.tilt_length=0", "perturbation=off"]))
+def test_manhattan_seat_path_pays_centring_as_much_as_descent():
+    """reward.seat_path=manhattan: from 9 cm up and 2 cm off the axis, 1 cm of centring and 1 cm of descent each shorten
+    the path by 1 cm (euclid: 0.29 cm against 0.92 cm); 2 cm below the approach point, 3 cm off, the descent costs its
+    full 2 cm (euclid: 0.61 cm); inside the funnel both are the straight line."""
+    seat, h = np.array([0.5, 0.1, 0.02]), 0.04
+    path = lambda p, kind: rewards.seat_path_distance(seat + p, seat, h, 0.005, kind)  # noqa: E731
+    high = np.array([0.02, 0.0, 0.09])
+    gain = {k: (path(high, k) - path(high - [0.01, 0, 0], k), path(high, k) - path(high - [0, 0, 0.01], k)) for k in ("euclid", "manhattan")}
+    assert gain["manhattan"] == pytest.approx((0.01, 0.01))
+    assert gain["euclid"][0] == pytest.approx(0.0029, abs=1e-4) and gain["euclid"][1] == pytest.approx(0.0092, abs=1e-4)
+    at_h, below = np.array([0.03, 0.0, h]), np.array([0.03, 0.0, h - 0.02])
+    assert path(below, "manhattan") - path(at_h, "manhattan") == pytest.approx(0.02)
+    assert path(below, "euclid") - path(at_h, "euclid") == pytest.approx(np.hypot(0.03, 0.02) - 0.03)
+    inside = np.array([0.004, 0.0, 0.03])
+    assert path(inside, "manhattan") == path(inside, "euclid") == pytest.approx(np.linalg.norm(inside))
+
+
+@pytest.mark.parametrize("path", ["euclid", "manhattan"])
+def test_the_task_charges_the_seat_path_under_seat_approach_height(path):
+    """A held gear's R_task is minus the path over the seat (reward.seat_path's), computed from the true state, at every step."""
+    task = AssemblyTask(compose_config("sim", ["reward.seat_approach_height=0.04", f"reward.seat_path={path}", "reward.tilt_length=0", "perturbation=off"]))
     task.reset(2, start="in_hand")
     for _ in range(3):
         info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]
         part = task.data.xpos[task.ids.part_body]
         assert info["held"] and np.linalg.norm(part[:2] - task.cell.seat_pos[:2]) > 0.05
-        assert info["reward_task"] == pytest.approx(-rewards.seat_path_distance(part, task.cell.seat_pos, 0.04, 0.005))
+        assert info["reward_task"] == pytest.approx(-rewards.seat_path_distance(part, task.cell.seat_pos, 0.04, 0.005, path))
         assert -info["reward_task"] > task.seat_distance() + 1e-4  # far from the seat the path is longer than the line
 
 

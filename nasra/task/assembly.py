@@ -457,7 +457,8 @@ class AssemblyTask:
     def seat_term_distance(self) -> float:
         """R_task's second stage: seat_distance, or the path over the seat under reward.seat_approach_height."""
         part = self.data.xpos[self.ids.part_body]
-        return rewards.seat_path_distance(part, self.cell.seat_pos, self.cfg.reward.seat_approach_height, self.lateral_tol())
+        rw = self.cfg.reward
+        return rewards.seat_path_distance(part, self.cell.seat_pos, rw.seat_approach_height, self.lateral_tol(), rw.seat_path)
 
     def external_wrench(self) -> np.ndarray:
         """F_ext at the tool from the arm's actuator efforts (as from motor currents):

@@ -23,15 +23,20 @@ def task_term(
     return -(seat_distance + (grasp_distance if grasp_held or not held else 0.0) + tilt_length * tool_tilt)
 
 
-def seat_path_distance(part: np.ndarray, seat: np.ndarray, approach_height: float, funnel_radius: float) -> float:
+def seat_path_distance(part: np.ndarray, seat: np.ndarray, approach_height: float, funnel_radius: float, path: str = "euclid") -> float:
     """Part base to seat, m. approach_height 0: the straight line (the paper). approach_height h > 0
     (reward.seat_approach_height): outside the funnel (farther than funnel_radius from the seat axis) the
     distance runs via the point h above the seat, then straight down: over the pin, sleeve or boss rather
-    than through it, so closing on the seat sideways below that height earns less than lifting over it."""
-    if approach_height <= 0.0 or np.linalg.norm(part[:2] - seat[:2]) <= funnel_radius:
+    than through it, so closing on the seat sideways below that height earns less than lifting over it.
+    path (reward.seat_path) is how the leg to that point is measured: euclid, the straight line to it; manhattan,
+    the lateral distance to the axis plus the height from h, so 1 cm of centring earns 1 cm at any height (under
+    euclid it earns 0.29 cm from 9 cm up and 2 cm off) and going below h off the axis costs what it descends."""
+    lateral = float(np.linalg.norm(part[:2] - seat[:2]))
+    if approach_height <= 0.0 or lateral <= funnel_radius:
         return float(np.linalg.norm(part - seat))
-    above = seat + np.array([0.0, 0.0, approach_height])
-    return float(np.linalg.norm(part - above)) + approach_height
+    rise = part[2] - (seat[2] + approach_height)
+    leg = lateral + abs(rise) if path == "manhattan" else float(np.hypot(lateral, rise))
+    return leg + approach_height
 
 
 def precision_term(seat_distance: float, scale: float) -> float:
