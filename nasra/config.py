@@ -535,6 +535,7 @@ def validate(c: NasraConfig) -> None:
     _check(not (c.reward.seat_when_lifted and c.reward.unheld_seat == "current"), "reward.seat_when_lifted", "needs reward.unheld_seat at_release or no_gain (under current the seat term always moves)")
     _check(c.reward.seat_approach_height >= 0, "reward.seat_approach_height", f"a height above the seat, m (0: off), got {c.reward.seat_approach_height}")
     _check(c.reward.seat_path in SEAT_PATHS, "reward.seat_path", f"unknown '{c.reward.seat_path}' (choose from {', '.join(SEAT_PATHS)})")
+    _check(c.reward.seat_path == "euclid" or c.reward.seat_approach_height > 0, "reward.seat_path", "manhattan measures seat_approach_height's path: set reward.seat_approach_height > 0")
     _check(c.reward.seat_precision_scale > 0, "reward.seat_precision_scale", f"a distance, m (> 0), got {c.reward.seat_precision_scale}")
     _check(c.reward.grasp_fingers in (2, 3), "reward.grasp_fingers", f"must be 2 or 3 (of the hand's three fingers), got {c.reward.grasp_fingers}")
     _check(c.reward.failure in FAILURES, "reward.failure", f"unknown '{c.reward.failure}' (choose from {', '.join(FAILURES)})")

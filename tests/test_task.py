@@ -313,6 +313,12 @@ def test_seat_when_lifted_needs_a_frozen_seat_term():
         compose_config("sim", ["reward.seat_when_lifted=true", "reward.unheld_seat=current"])
 
 
+def test_manhattan_seat_path_needs_an_approach_height():
+    with pytest.raises(ConfigError, match="reward.seat_path"):
+        compose_config("sim", ["reward.seat_path=manhattan"])
+    assert compose_config("sim", ["reward.seat_path=manhattan", "reward.seat_approach_height=0.04"]).reward.seat_path == "manhattan"
+
+
 def test_in_hand_start_holds_the_part_and_the_curriculum_mixes_starts():
     from nasra.envs.torchrl_env import BatchedAssemblyEnv
 
