@@ -411,6 +411,27 @@ def test_reverse_start_holds_the_part_on_its_path_and_an_open_hand_seats_it_from
         train_hparams(compose_config("train", ["controller=ppo", "controller.hparams.over_seat_starts=0.5", "controller.hparams.reverse_starts=0.6"]))
 
 
+def test_a_held_shaft_needs_a_stiffer_grip_than_a_gear_to_stay_in_the_hand():
+    """The grip's hold depends on alpha and on the part: with the arm still at reverse depth 0.175, every part stays held
+    for 30 control steps under an alpha action of 0.9, the gear also under 0.5, while the shaft (the narrowest part)
+    slips out of a 0.5 grip within 30 steps (session 41's runs let shafts go early; reports/README.md "Session 41")."""
+    task = AssemblyTask(compose_config("sim", []))
+
+    def steps_held(seed, alpha):
+        task.reset(seed, start="reverse", depth=0.175)
+        for step in range(30):
+            if not task.step(task.command_from_action(np.r_[np.zeros(6), alpha]))[4]["held"]:
+                return step
+        return 30
+
+    kinds = {}
+    for seed in (0, 1, 3):  # housing, gear, shaft
+        assert steps_held(seed, 0.9) == 30, f"seed {seed} ({task.cell.part.kind}) not held under a stiff grip"
+        kinds[task.cell.part.kind] = seed
+    assert steps_held(kinds["gear"], 0.5) == 30
+    assert steps_held(kinds["shaft"], 0.5) < 30
+
+
 def test_reverse_starts_past_depth_one_open_the_hand_on_the_way_back_to_the_pick_start():
     """controller.hparams.reverse_end=pick: just past depth 1 the open hand stands at the grasp pose, where closing it
     grasps the part; deeper it stands higher and nearer home, nothing touching the part (which stays put while the arm
