@@ -74,7 +74,8 @@ def main(n: int, overrides: list[str]) -> None:
     print(rows.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     print("\nmedians by part kind (trials in which the part was held):")
     cols = ["closest_lateral_cm", "closest_height_cm", "held_on_table", "release_step", "release_height_cm", "final_lateral_cm"]
-    print(rows[rows.held_steps > 0].groupby("kind")[cols].median().to_string(float_format=lambda x: f"{x:.2f}"))
+    held = rows[rows.held_steps > 0].reindex(columns=["kind", *cols])  # a column no trial filled is NaN, not a KeyError
+    print(held.groupby("kind")[cols].median().to_string(float_format=lambda x: f"{x:.2f}") if len(held) else "none held")
     seated = rows.groupby("kind")["success"].agg(["sum", "count"])
     print("\nseated: " + ", ".join(f"{k} {int(r['sum'])}/{int(r['count'])}" for k, r in seated.iterrows()))
 
