@@ -11,6 +11,7 @@ Session 43 (reports/README.md) used it to see gears slide out of a grip that clo
 from __future__ import annotations
 
 import sys
+from typing import NoReturn
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from nasra.task.assembly import AssemblyTask
 COLUMNS = "step alpha closure fingers held lateral_cm height_cm tcp_to_grasp_cm"
 
 
-def _bad_input(message: str) -> None:
+def _bad_input(message: str) -> NoReturn:
     print(f"error: {message}", file=sys.stderr)
     sys.exit(2)
 
