@@ -303,6 +303,7 @@ class TrainConfig:
     reverse_window: int = 64  # reverse: band episodes per decision
     reverse_gate: str = "per_kind"  # reverse: per_kind (the worst part kind's band success decides) or pooled (all episodes')
     reverse_end: str = "in_hand"  # reverse: where the path ends: in_hand (depth 1, held at the pick pose) or pick (depth 2: on past it with the hand open, back to the pick start)
+    reverse_closing: float = 0.0  # reverse_end=pick: depths (1, 1 + this] are the grasp closing at the grasp pose, arm still (nasra.task.assembly.start_grip); 0: none
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
 
 
@@ -472,6 +473,9 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
         _check(0 < getattr(hp, k) <= 1, f"controller.hparams.{k}", f"must lie in (0, 1], got {getattr(hp, k)}")
     _check(hp.reverse_window >= 1, "controller.hparams.reverse_window", f"must be >= 1, got {hp.reverse_window}")
     _check(hp.reverse_end in REVERSE_ENDS, "controller.hparams.reverse_end", f"one of {', '.join(REVERSE_ENDS)}, got '{hp.reverse_end}'")
+    _check(0 <= hp.reverse_closing < 1, "controller.hparams.reverse_closing", f"must lie in [0, 1) (a share of the depths 1 to 2), got {hp.reverse_closing}")
+    _check(hp.reverse_closing == 0 or hp.reverse_end == "pick", "controller.hparams.reverse_closing",
+           f"the closing stage lies past depth 1: set controller.hparams.reverse_end=pick (got {hp.reverse_end})")  # fmt: skip
     _check(hp.reverse_gate in REVERSE_GATES, "controller.hparams.reverse_gate", f"one of {', '.join(REVERSE_GATES)}, got '{hp.reverse_gate}'")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")

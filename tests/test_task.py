@@ -15,7 +15,7 @@ from nasra.cli import compose_config
 from nasra.config import ConfigError, RewardConfig, train_hparams
 from nasra.sim.gripper import MIN_TCP_Z
 from nasra.task import rewards
-from nasra.task.assembly import AssemblyTask
+from nasra.task.assembly import AssemblyTask, starts_held
 
 INFO_KEYS = {"is_success", "collision_force", "stiffness", "closure", "phase", "sim_time",
              "reward_task", "reward_collision", "reward_smoothness", "reward_success", "reward_hold_shaping"}  # fmt: skip
@@ -457,6 +457,36 @@ def test_reverse_starts_past_depth_one_open_the_hand_on_the_way_back_to_the_pick
         task.reset(seed, start="reverse", depth=1.0001)
         held = [task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]["held"] for _ in range(12)]
         assert held[-1], f"seed {seed} ({task.cell.part.kind}): closing at depth 1+ did not grasp"
+
+
+def test_reverse_closing_stage_starts_the_grasp_part_closed_with_the_arm_at_the_grasp_pose():
+    """closing > 0 (controller.hparams.reverse_closing): through (1, 1 + closing] the hand stands at the grasp pose, closed
+    less the deeper the start (1: as held, 1 + closing: open), the previous action the grip reached; holding alpha = 1 with
+    the arm still grasps the part; past 1 + closing the open hand's path is squeezed into (1 + closing, 2], its end the
+    pick start's arm pose, as without the stage."""
+    cfg = compose_config("sim", ["noise=off", "perturbation=off"])
+    task = AssemblyTask(cfg)
+    closing = 0.1
+    for seed in (0, 1, 3):  # housing, gear, shaft
+        task.reset(seed, start="pick")
+        home = task.data.qpos[:6].copy()
+        task.reset(seed, start="reverse", depth=1.0 + closing, closing=closing)  # the open hand at the grasp pose
+        grasp_q = task.data.qpos[:6].copy()
+        assert task.closure == 0.0 and task.meter.fingers_on_part() == 0
+        closures = []
+        for depth in (1.0, 1.03, 1.06, 1.09):
+            task.reset(seed, start="reverse", depth=depth, closing=closing)
+            closures.append(task.closure)
+            assert task.prev_action[6] == pytest.approx(task.closure)
+            if depth > 1.0:
+                np.testing.assert_allclose(task.data.qpos[:6], grasp_q, atol=2e-3)  # the arm held at the grasp pose (the servo yields < 2 mrad)
+        assert closures[0] == 1.0 and closures == sorted(closures, reverse=True) and 0 < closures[-1] < 0.5, closures
+        task.reset(seed, start="reverse", depth=1.06, closing=closing)
+        held = [task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))[4]["held"] for _ in range(12)]
+        assert held[-1], f"seed {seed} ({task.cell.part.kind}): closing from a half-closed grip did not grasp"
+        task.reset(seed, start="reverse", depth=2.0, closing=closing)
+        np.testing.assert_allclose(task.data.qpos[:6], home)
+    assert [starts_held("reverse", d, closing) for d in (1.0, 1.05, 1.2)] == [True, False, False]
 
 
 def test_regulator_lag_follows_a_first_order_step_response_and_is_observed():

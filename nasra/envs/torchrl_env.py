@@ -31,7 +31,7 @@ JOBS_PER_THREAD = 4
 
 class BatchedAssemblyEnv(EnvBase):
     def __init__(self, cfg: NasraConfig, num_envs: int, threads: int = 1, seed: int = 0, joint_speed_scale: float = 1.0,
-                 starts: dict[str, float] | None = None, balanced: bool = True):  # fmt: skip
+                 starts: dict[str, float] | None = None, balanced: bool = True, reverse_closing: float = 0.0):  # fmt: skip
         super().__init__(batch_size=torch.Size([num_envs]), device="cpu")
         self.cfg = cfg
         self.num_envs = num_envs
@@ -42,6 +42,7 @@ class BatchedAssemblyEnv(EnvBase):
             raise ValueError(f"starts: unknown start kinds {sorted(unknown)} (choose from {START_KINDS[1:]})")
         self.start_fractions = {k: starts.get(k, 0.0) for k in START_KINDS[1:]}
         self.reverse_frontier = self.reverse_band = 0.0  # the reverse starts' deepest depth and its band (set_reverse_frontier)
+        self.reverse_closing = reverse_closing  # the closing stage's span past depth 1 (AssemblyTask.reset's closing)
         self.scale = action_scale(cfg_action_dim(cfg), joint_speed_scale)
         self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
         task = self.tasks[0]
@@ -97,7 +98,7 @@ class BatchedAssemblyEnv(EnvBase):
 
     def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, starts: np.ndarray, depths: np.ndarray) -> None:
         for i, s, start, depth in zip(idx, seeds, starts, depths, strict=True):
-            obs, _ = self.tasks[i].reset(int(s), start=str(start), depth=float(depth))
+            obs, _ = self.tasks[i].reset(int(s), start=str(start), depth=float(depth), closing=self.reverse_closing)
             self.obs[i] = obs
             self.info[i] = 0.0
             self.info[i, len(STEP_INFO) :] = (START_KINDS.index(start), depth, PART_KINDS.index(self.tasks[i].cell.part.kind))

@@ -35,7 +35,7 @@ SNAPSHOTS = "policies"  # run_dir/policies/policy_<frames>.pt at every determini
 
 
 def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
-    base = batched_env(cfg, hp.num_envs, hp.env_threads, hp.env_workers, seed, hp.joint_speed_scale, start_fractions(hp))
+    base = batched_env(cfg, hp.num_envs, hp.env_threads, hp.env_workers, seed, hp.joint_speed_scale, start_fractions(hp), reverse_closing=hp.reverse_closing)
     # RewardSum first: the logged episode reward is Eq. 1's, before the learner's constant scaling
     transforms = Compose(
         RewardSum(),
@@ -59,7 +59,7 @@ def observation_norm(cfg: NasraConfig, hp: TrainConfig) -> VecNormV2 | Observati
 
 
 def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0,
-                starts: dict[str, float] | None = None, buffers: bool | None = None):  # fmt: skip
+                starts: dict[str, float] | None = None, buffers: bool | None = None, reverse_closing: float = 0.0):  # fmt: skip
     """One BatchedAssemblyEnv, or with workers > 1 a TorchRL ParallelEnv of `workers` processes each
     stepping num_envs / workers tasks (batch [workers, num_envs / workers]): processes escape the GIL that
     the threads share for the Python part of a step, but pay ParallelEnv's exchange; `nasra bench` measured
@@ -72,11 +72,12 @@ def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, see
     envs: 319-331 frames/s with buffers (parent at 83 % of a core), 471-488 through the pipes (parent at 9 %),
     session 34 (`nasra bench` measures both; scripts/parallel_env_probe.py)."""
     if workers == 1:
-        return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale, starts=starts)
+        return BatchedAssemblyEnv(cfg, num_envs, threads=threads, seed=seed, joint_speed_scale=joint_speed_scale, starts=starts,
+                                  reverse_closing=reverse_closing)  # fmt: skip
     from torchrl.envs import ParallelEnv
 
     make = [functools.partial(BatchedAssemblyEnv, cfg, num_envs // workers, threads=threads, seed=seed + 7919 * w,
-                              joint_speed_scale=joint_speed_scale, starts=starts)
+                              joint_speed_scale=joint_speed_scale, starts=starts, reverse_closing=reverse_closing)
             for w in range(workers)]  # fmt: skip
     return ParallelEnv(workers, make, mp_start_method="spawn", use_buffers=len(os.sched_getaffinity(0)) > workers if buffers is None else buffers)
 

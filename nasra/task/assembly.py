@@ -37,13 +37,27 @@ CARRY_HEIGHT = 0.10  # m above the seat: the path's level between the seat and t
 REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, uniform on a disc of this radius, only where clear of the seat
 # reverse starts past depth 1 (controller.hparams.reverse_end=pick; _open_hand_at): the hand open, on the pick start's approach
 # run backwards, from the grasp pose (depth 1, open) straight up by CARRY_HEIGHT (the open tips clear the 9 cm shaft), then
-# on a line in joint space to the trial's home pose (depth REVERSE_ENDS["pick"] = 2: the pick start itself)
+# on a line in joint space to the trial's home pose (depth REVERSE_ENDS["pick"] = 2: the pick start itself). With a closing
+# stage (reset's closing > 0, controller.hparams.reverse_closing), depths (1, 1 + closing] are the grasp part done at the grasp
+# pose, arm still (start_grip), and the open hand's path is squeezed into (1 + closing, 2]: from held starts alone the policy
+# never meets a grip that has not settled, and lifts while it closes (session 43's grip trace)
 
 
-def starts_held(start: str, depth: float = 0.0) -> bool:
-    """Whether AssemblyTask.reset(start=start, depth=depth) begins with the part grasped: every curriculum start but the
-    pick start's and a reverse start's past depth 1 (the hand open on its way back to the pick start)."""
-    return start != "pick" and not (start == "reverse" and depth > REVERSE_ENDS["in_hand"])
+def start_grip(start: str, depth: float = 0.0, closing: float = 0.0) -> float:
+    """The share of the grasp's closing ramp (AssemblyTask._grasp_at_start) done when AssemblyTask.reset(start=start,
+    depth=depth, closing=closing) begins: 1, the part grasped (every curriculum start up to depth 1); 0, the hand open (the
+    pick start, a reverse start past depth 1 + closing); in the closing stage (1, 1 + closing], falling from 1 to 0."""
+    one = REVERSE_ENDS["in_hand"]
+    if start == "pick":
+        return 0.0
+    if start != "reverse" or depth <= one:
+        return 1.0
+    return max(0.0, (one + closing - depth) / closing) if closing > 0 else 0.0
+
+
+def starts_held(start: str, depth: float = 0.0, closing: float = 0.0) -> bool:
+    """Whether AssemblyTask.reset(start=start, depth=depth, closing=closing) begins with the part grasped, the grip closed."""
+    return start_grip(start, depth, closing) == 1.0
 
 
 @dataclass
@@ -114,12 +128,13 @@ class AssemblyTask:
         self.cell: BuiltCell  # set by reset()
 
     # ----------------------------------------------------------------- reset
-    def reset(self, seed: int, start: str = "pick", depth: float = 0.0) -> tuple[np.ndarray, dict]:
+    def reset(self, seed: int, start: str = "pick", depth: float = 0.0, closing: float = 0.0) -> tuple[np.ndarray, dict]:
         """A new episode from trial seed `seed`. start (START_KINDS): pick, the trial as drawn (every evaluation);
         the training curricula in_hand, the part already grasped at its pick pose (_grasp_at_start),
         over_seat, grasped and then carried, hand and all, to a random point above its seat (_move_over_seat), or
         reverse, grasped and carried to the point `depth` (0: at the seat, 1: the pick pose) along reverse_path_point's path, or
-        past 1 with the hand open on the way back to the home pose (_open_hand_at; 2: the pick start)."""
+        past 1 with the hand open on the way back to the home pose (_open_hand_at; 2: the pick start), the first `closing` of
+        that the grasp part closed at the grasp pose (start_grip)."""
         cfg = self.cfg
         self.seed = seed
         scene, self.noise_rng, push_rng = trial_streams(seed)
@@ -150,14 +165,15 @@ class AssemblyTask:
         self.prev_action = np.zeros(self.n_action)
         if start not in START_KINDS:
             raise ValueError(f"start must be one of {START_KINDS}, got {start!r}")
-        hand_closed = starts_held(start, depth)
+        grip = start_grip(start, depth, closing)
         if start != "pick":
-            self._grasp_at_start(close=hand_closed)
+            self._grasp_at_start(grip)
         if start == "over_seat":
             self._move_over_seat(np.random.default_rng([seed, 0x5EA7]))
-        if start == "reverse" and not hand_closed:
-            self._open_hand_at(min(depth, REVERSE_ENDS["pick"]) - REVERSE_ENDS["in_hand"], home)
-        elif start == "reverse":
+        one, two = REVERSE_ENDS["in_hand"], REVERSE_ENDS["pick"]
+        if start == "reverse" and grip == 0.0:
+            self._open_hand_at((min(depth, two) - one - closing) / (two - one - closing), home)
+        elif start == "reverse" and grip == 1.0:
             self._carry_to(self.reverse_path_point(depth, np.random.default_rng([seed, 0xBAC4])))
         if self.perception is not None:
             self.perception.reset(m, d, seed, self.cell.geometry)
@@ -176,27 +192,29 @@ class AssemblyTask:
         self.grasped = fingers >= self.cfg.reward.grasp_fingers
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
-    def _grasp_at_start(self, close: bool = True, close_steps: int = 8) -> None:
+    def _grasp_at_start(self, grip: float = 1.0, close_steps: int = 8) -> None:
         """The arm put by IK at the grasp pose over the part (tool down, open fingers around it, at rest),
-        then (close) alpha = closure ramped to 1 over close_steps control steps with the arm servo holding still;
-        no pushes meanwhile. The clock then restarts at zero, and the previous action is the closed grip. Without close: the
-        open hand left there, at rest, the pick start's previous action (zero) kept."""
+        then alpha = closure ramped toward 1 over close_steps control steps with the arm servo holding still, the first
+        ceil(grip * close_steps) of them (grip 1: closed); no pushes meanwhile. The clock then restarts at zero, and the
+        previous action is the grip reached. grip 0: the open hand left there, at rest, the pick start's previous action
+        (zero) kept."""
         m, d = self.model, self.data
         arm = ArmKinematics(m)
         _, rot = arm.update(d.qpos[:N_ARM])
         d.qpos[:N_ARM] = arm.solve(d.qpos[:N_ARM], self.grasp_point(), tool_down(tool_yaw(rot)), iters=50)
         d.qvel[:] = 0.0
         mujoco.mj_forward(m, d)
-        if not close:
+        if grip <= 0.0:
             return
         lo, hi = self.alpha_range
-        for k in range(1, close_steps + 1):
+        steps = int(np.ceil(grip * close_steps - 1e-9))
+        for k in range(1, steps + 1):
             f = k / close_steps
             self.drive.apply(d, lo + f * (hi - lo), f)
             self.servo.command_velocity(d, np.zeros(N_ARM))
             self.open_loop.run(m, d)
         d.time = 0.0
-        self.prev_action = np.array([0.0] * N_ARM + [1.0] * (self.n_action - N_ARM))
+        self.prev_action = np.array([0.0] * N_ARM + [steps / close_steps] * (self.n_action - N_ARM))
 
     def _move_over_seat(self, rng: np.random.Generator) -> None:
         """After _grasp_at_start: the held part's base carried to a random point above its seat, within OVER_SEAT_RADIUS of
@@ -222,7 +240,7 @@ class AssemblyTask:
         return point + np.array([radius * np.cos(angle), radius * np.sin(angle), 0.0])
 
     def _open_hand_at(self, f: float, home: np.ndarray) -> None:
-        """After _grasp_at_start(close=False), the open hand at the grasp pose: the arm put f of the way (0: there, 1: the
+        """After _grasp_at_start(grip=0), the open hand at the grasp pose: the arm put f of the way (0: there, 1: the
         trial's home pose) back along the approach, first straight up by CARRY_HEIGHT (IK, the tool's rotation kept), then
         on a line in joint space to home, each segment's share of f its share of the tool's path (the second by its chord).
         The part stays where it lies; the fingers are put in their open rest shape (spread: at the model's straight zero

@@ -57,5 +57,7 @@ hparams:               # training (schema: nasra.config.PPOConfig)
   reverse_window: 64           # reverse: band episodes per decision
   reverse_end: in_hand         # reverse: in_hand, the path ends held at the pick pose (depth 1); pick, it goes on with the hand open
                                # at the grasp pose, up 10 cm and back to the home pose (depth 2: the pick start, the curriculum's last stage)
+  reverse_closing: 0.0         # reverse_end=pick: depths (1, 1 + this] are the grasp half done, the hand at the grasp pose closed part of the
+                               # way with the arm still (1: closed, as held; 1 + this: open); the open hand's path then fills (1 + this, 2]
   reverse_gate: per_kind       # reverse: per_kind, the worst part kind's band success decides (each kind at least 1/8 of the window);
                                # pooled, all band episodes' (session 39's run R: the frontier moved on while every gear failed)
