@@ -17,10 +17,10 @@ ALPHA_PHASES = ("approach", "transport", "insert", "release")  # AssemblyTask.ph
 
 
 def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[AssemblyTask, dict], None] | None = None,
-                start: str = "pick", depth: float = 0.0) -> dict:  # fmt: skip
+                start: str = "pick", depth: float = 0.0, closing: float = 0.0) -> dict:  # fmt: skip
     """One episode of a controller on the task; returns the per-trial record (the eval's too: start pick).
-    Another start (AssemblyTask.reset; depth: a reverse start's) only for probes of a curriculum's starts."""
-    obs, info = task.reset(seed, start=start, depth=depth)
+    Another start (AssemblyTask.reset; depth, closing: a reverse start's) only for probes of a curriculum's starts."""
+    obs, info = task.reset(seed, start=start, depth=depth, closing=closing)
     controller.reset(task, obs)
     ret, steps, term, trunc = 0.0, 0, False, False
     alpha_sum, alpha_n = dict.fromkeys(ALPHA_PHASES, 0.0), dict.fromkeys(ALPHA_PHASES, 0)

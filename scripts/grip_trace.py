@@ -4,7 +4,8 @@ the TCP's distance from the grasp point (a grip that slides grows it until the p
 
     MUJOCO_GL=egl python scripts/grip_trace.py <policy checkpoint> <depth> <trial,trial,...> [--steps 70] [eval overrides ...]
 
-Trials are eval.seed + k, as in scripts/seat_probe.py; depth past 1 starts with the hand open (reverse_end=pick).
+Trials are eval.seed + k, as in scripts/seat_probe.py; depth past 1 starts with the hand open (reverse_end=pick), or with a
+run's closing stage (controller.hparams.reverse_closing=C among the overrides) through (1, 1 + C] part closed.
 Session 43 (reports/README.md) used it to see gears slide out of a grip that closed while the arm lifted.
 """
 
@@ -28,7 +29,7 @@ def _bad_input(message: str) -> NoReturn:
     sys.exit(2)
 
 
-def trace(task: AssemblyTask, controller, seed: int, depth: float) -> tuple[bool, list[tuple]]:
+def trace(task: AssemblyTask, controller, seed: int, depth: float, closing: float) -> tuple[bool, list[tuple]]:
     rows: list[tuple] = []
 
     def record(t: AssemblyTask, info: dict) -> None:
@@ -37,7 +38,7 @@ def trace(task: AssemblyTask, controller, seed: int, depth: float) -> tuple[bool
         grip = (info["stiffness"], info["closure"], t.meter.fingers_on_part(), int(info["held"]))
         rows.append((*grip, 100 * lateral, 100 * part[2], 100 * t.grasp_distance()))
 
-    rec = run_episode(task, controller, seed, record, start="reverse", depth=depth)
+    rec = run_episode(task, controller, seed, record, start="reverse", depth=depth, closing=closing)
     return rec["success"], rows
 
 
@@ -61,8 +62,9 @@ def main(args: list[str]) -> None:
         task, controller = AssemblyTask(cfg), make_controller(cfg)
     except UserError as e:
         _bad_input(str(e))
+    closing = float((cfg.controller or {}).get("hparams", {}).get("reverse_closing", 0.0))  # the run's closing stage past depth 1
     for k in trials:
-        success, rows = trace(task, controller, cfg.eval.seed + k, depth)
+        success, rows = trace(task, controller, cfg.eval.seed + k, depth, closing)
         print(f"== trial {k} ({task.cell.part.kind}), seated: {success}\n{COLUMNS}")
         for i, row in enumerate(rows[:steps]):
             print(i + 1, " ".join(f"{v:.2f}" for v in row))

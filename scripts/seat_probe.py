@@ -7,7 +7,8 @@ where the part ended; then medians by part kind:
     MUJOCO_GL=egl python scripts/seat_probe.py 24 [--start over_seat | --start reverse --depth D] controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
 
 Trials are eval.seed + 0..n-1, run as `nasra eval` runs them; --start in_hand, over_seat or reverse begins each with a training
-curriculum's start instead (AssemblyTask.reset; --depth: the reverse start's, default 0). Then successes by part kind.
+curriculum's start instead (AssemblyTask.reset; --depth: the reverse start's, default 0; past 1 with a run's closing stage,
+pass its controller.hparams.reverse_closing too). Then successes by part kind.
 """
 
 from __future__ import annotations
@@ -23,21 +24,21 @@ from nasra.rollout import run_episode
 from nasra.task.assembly import START_KINDS, AssemblyTask, starts_held
 
 
-def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: float) -> dict:
+def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: float, closing: float = 0.0) -> dict:
     steps = []  # held, on the table, lateral, height above the seat
 
     def record(t: AssemblyTask, info: dict) -> None:
         offset = t.data.xpos[t.ids.part_body] - t.cell.seat_pos
         steps.append((bool(info["held"]), t.meter.part_on_table(), float(np.linalg.norm(offset[:2])), float(offset[2])))
 
-    rec = run_episode(task, controller, seed, record, start=start, depth=depth)
+    rec = run_episode(task, controller, seed, record, start=start, depth=depth, closing=closing)
     s = np.array(steps, dtype=float)
     held = s[:, 0] > 0
     row = {"seed": seed, "kind": task.cell.part.kind, "success": rec["success"], "held_steps": int(held.sum())}
     if held.any():
         closest = np.argmin(np.hypot(s[held, 2], s[held, 3]))
         row |= {"closest_lateral_cm": 100 * s[held][closest, 2], "closest_height_cm": 100 * s[held][closest, 3], "held_on_table": s[held, 1].mean()}
-    let_go = np.flatnonzero(np.r_[starts_held(start, depth), held[:-1]] & ~held)  # s[k]: after control step k + 1
+    let_go = np.flatnonzero(np.r_[starts_held(start, depth, closing), held[:-1]] & ~held)  # s[k]: after control step k + 1
     if let_go.size:
         k = let_go[0]
         row |= {"release_step": int(k + 1), "release_lateral_cm": 100 * s[k, 2], "release_height_cm": 100 * s[k, 3]}
@@ -69,7 +70,8 @@ def main(n: int, overrides: list[str]) -> None:
         task, controller = AssemblyTask(cfg), make_controller(cfg)
     except UserError as e:
         _bad_input(str(e))
-    rows = pd.DataFrame([trial_row(task, controller, cfg.eval.seed + i, start, depth) for i in range(n)])
+    closing = float((cfg.controller or {}).get("hparams", {}).get("reverse_closing", 0.0))  # the run's closing stage past depth 1
+    rows = pd.DataFrame([trial_row(task, controller, cfg.eval.seed + i, start, depth, closing) for i in range(n)])
     pd.set_option("display.width", 200)
     print(rows.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     print("\nmedians by part kind (trials in which the part was held):")
