@@ -3,7 +3,8 @@
     python scripts/train_curves.py reports/held_fraction.png 9546fa68=grasp_fingers=3 edd665d3=grasp_term=both_stages \
         [--metric train/held_fraction] [--bin 100000] [logger.tracking_uri=...]
 
-Each RUN=LABEL names a training run by its MLflow id (a unique prefix will do); RUN@METRIC=LABEL plots another metric
+Each RUN=LABEL names a training run by its MLflow id (a unique prefix will do), or by a metrics export of one (a .csv or
+.csv.gz with columns key, step, value, as under reports/curriculum_s4*/); RUN@METRIC=LABEL plots another metric
 of it (e.g. 28f2abdf@train/success_rate_over_seat=over-seat 28f2abdf@train/success_rate_pick=pick). Per run, the metric's iterations are
 averaged over bins of --bin frames (the raw series is noisy: one value per 4 096-frame batch); the figure shows one
 line per run, and the table printed to stdout has a column per run (the bin's upper edge in frames, then its mean).
@@ -40,6 +41,18 @@ def _run_id(client, prefix: str) -> str:
     return hits[0]
 
 
+def _exported(path: str, metric: str) -> tuple[np.ndarray, np.ndarray]:
+    """A metric's history from a metrics export (reports/README.md: sqlite3 -csv of the store's metrics table)."""
+    import pandas as pd
+
+    try:
+        rows = pd.read_csv(path, usecols=["key", "step", "value"])
+    except (OSError, ValueError) as e:
+        raise UserError(f"{path}: not a metrics export ({e})") from None
+    rows = rows[rows.key == metric].sort_values("step")
+    return rows.step.to_numpy(), rows.value.to_numpy()
+
+
 def main(argv: list[str]) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", help="figure path (.png)")
@@ -64,7 +77,8 @@ def main(argv: list[str]) -> None:
         prefix, _, metric = prefix.partition("@")
         metric = metric or args.metric
         metrics.add(metric)
-        steps, values = _history(client, _run_id(client, prefix), metric)
+        export = prefix.endswith((".csv", ".csv.gz"))
+        steps, values = _exported(prefix, metric) if export else _history(client, _run_id(client, prefix), metric)
         if not len(steps):
             raise UserError(f"run {prefix}: no {metric} in the store")
         curves[name] = binned(steps, values, args.bin)
