@@ -40,7 +40,8 @@ REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, unif
 # on a line in joint space to the trial's home pose (depth REVERSE_ENDS["pick"] = 2: the pick start itself). With a closing
 # stage (reset's closing > 0, controller.hparams.reverse_closing), depths (1, 1 + closing] are the grasp part done at the grasp
 # pose, arm still (start_grip), and the open hand's path is squeezed into (1 + closing, 2]: from held starts alone the policy
-# never meets a grip that has not settled, and lifts while it closes (session 43's grip trace)
+# never meets a grip that has not settled, and lifts while it closes (session 43's grip trace). Session 44: the stage is
+# crossed in 0.1-0.5 M frames, but the open hand above the grasp pose still stalls (reports/README.md)
 
 
 def start_grip(start: str, depth: float = 0.0, closing: float = 0.0) -> float:
