@@ -80,7 +80,7 @@ def main(argv: list[str]) -> None:
         export = prefix.endswith((".csv", ".csv.gz"))
         steps, values = _exported(prefix, metric) if export else _history(client, _run_id(client, prefix), metric)
         if not len(steps):
-            raise UserError(f"run {prefix}: no {metric} in the store")
+            raise UserError(f"run {prefix}: no {metric} in the {'export' if export else 'store'}")
         curves[name] = binned(steps, values, args.bin)
 
     import matplotlib

@@ -34,6 +34,7 @@ OVER_SEAT_HEIGHT = (0.045, 0.10)  # m above the seat: clear of the tallest seat 
 # gears, which catch tilted on the pin; session 39), up the axis to CARRY_HEIGHT, across to above the pick pose, down to it
 ENGAGED_HEIGHT = 0.01  # m above the seat
 CARRY_HEIGHT = 0.10  # m above the seat: the path's level between the seat and the pick pose
+CLOSE_STEPS = 8  # control steps of the closing ramp before a held start (AssemblyTask._grasp_at_start)
 REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, uniform on a disc of this radius, only where clear of the seat
 # reverse starts past depth 1 (controller.hparams.reverse_end=pick; _open_hand_at): the hand open, on the pick start's approach
 # run backwards, from the grasp pose (depth 1, open) straight up by CARRY_HEIGHT (the open tips clear the 9 cm shaft), then
@@ -45,15 +46,17 @@ REVERSE_JITTER = 0.02  # m: a reverse start's lateral offset from the path, unif
 
 
 def start_grip(start: str, depth: float = 0.0, closing: float = 0.0) -> float:
-    """The share of the grasp's closing ramp (AssemblyTask._grasp_at_start) done when AssemblyTask.reset(start=start,
-    depth=depth, closing=closing) begins: 1, the part grasped (every curriculum start up to depth 1); 0, the hand open (the
-    pick start, a reverse start past depth 1 + closing); in the closing stage (1, 1 + closing], falling from 1 to 0."""
+    """The share of the grasp's closing ramp (AssemblyTask._grasp_at_start, CLOSE_STEPS steps) done when
+    AssemblyTask.reset(start=start, depth=depth, closing=closing) begins: 1, the part grasped (every curriculum start up to
+    depth 1); 0, the hand open (the pick start, a reverse start past depth 1 + closing); in the closing stage
+    (1, 1 + closing], falling from 1 to 0 in whole ramp steps (rounded up: any start inside the stage has one)."""
     one = REVERSE_ENDS["in_hand"]
     if start == "pick":
         return 0.0
     if start != "reverse" or depth <= one:
         return 1.0
-    return max(0.0, (one + closing - depth) / closing) if closing > 0 else 0.0
+    share = max(0.0, (one + closing - depth) / closing) if closing > 0 else 0.0
+    return int(np.ceil(share * CLOSE_STEPS - 1e-9)) / CLOSE_STEPS
 
 
 def starts_held(start: str, depth: float = 0.0, closing: float = 0.0) -> bool:
@@ -193,10 +196,10 @@ class AssemblyTask:
         self.grasped = fingers >= self.cfg.reward.grasp_fingers
         return self._observe(), self._info(terms=None, collision=0.0, assembly=0.0)
 
-    def _grasp_at_start(self, grip: float = 1.0, close_steps: int = 8) -> None:
+    def _grasp_at_start(self, grip: float = 1.0) -> None:
         """The arm put by IK at the grasp pose over the part (tool down, open fingers around it, at rest),
-        then alpha = closure ramped toward 1 over close_steps control steps with the arm servo holding still, the first
-        ceil(grip * close_steps) of them (grip 1: closed); no pushes meanwhile. The clock then restarts at zero, and the
+        then alpha = closure ramped toward 1 over CLOSE_STEPS control steps with the arm servo holding still, the first
+        grip * CLOSE_STEPS of them (start_grip; grip 1: closed); no pushes meanwhile. The clock then restarts at zero, and the
         previous action is the grip reached. grip 0: the open hand left there, at rest, the pick start's previous action
         (zero) kept."""
         m, d = self.model, self.data
@@ -208,14 +211,13 @@ class AssemblyTask:
         if grip <= 0.0:
             return
         lo, hi = self.alpha_range
-        steps = int(np.ceil(grip * close_steps - 1e-9))
-        for k in range(1, steps + 1):
-            f = k / close_steps
+        for k in range(1, round(grip * CLOSE_STEPS) + 1):
+            f = k / CLOSE_STEPS
             self.drive.apply(d, lo + f * (hi - lo), f)
             self.servo.command_velocity(d, np.zeros(N_ARM))
             self.open_loop.run(m, d)
         d.time = 0.0
-        self.prev_action = np.array([0.0] * N_ARM + [steps / close_steps] * (self.n_action - N_ARM))
+        self.prev_action = np.array([0.0] * N_ARM + [grip] * (self.n_action - N_ARM))
 
     def _move_over_seat(self, rng: np.random.Generator) -> None:
         """After _grasp_at_start: the held part's base carried to a random point above its seat, within OVER_SEAT_RADIUS of
