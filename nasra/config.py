@@ -188,6 +188,8 @@ class RewardConfig:
     failure: str = "absorbing"  # a failure (part off the table, divergence): end (the episode's rewards stop) or absorbing (its distance cost, w1 R_task plus any seat-precision cost, charged for every step left to the horizon; nasra.task.rewards.absorbing_term)
     seat_precision: float = 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / seat_precision_scale) of R_task's seat distance d, steep near the seat where R_task's linear distance earns little (nasra.task.rewards.precision_term)
     seat_precision_scale: float = 0.05  # m: the distance over which seat_precision's cost goes from 0 to 0.76 of its weight
+    grasp_precision: float = 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / grasp_precision_scale) of R_task's tool-to-grasp-pose distance d while the part is not held (0 once it is), steep over the last cm of the reach where R_task earns 1 cm per cm
+    grasp_precision_scale: float = 0.02  # m: the distance over which grasp_precision's cost goes from 0 to 0.76 of its weight
 
 
 @dataclass
@@ -531,7 +533,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
     _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")
     _check(c.cell.seat_clearance >= 0, "cell.seat_clearance", "must be >= 0")
-    for w in ("w1", "w2", "w3", "w4", "collision_linear", "hold_potential", "tilt_length", "seat_precision"):
+    for w in ("w1", "w2", "w3", "w4", "collision_linear", "hold_potential", "tilt_length", "seat_precision", "grasp_precision"):
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")
@@ -541,6 +543,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.reward.seat_path in SEAT_PATHS, "reward.seat_path", f"unknown '{c.reward.seat_path}' (choose from {', '.join(SEAT_PATHS)})")
     _check(c.reward.seat_path == "euclid" or c.reward.seat_approach_height > 0, "reward.seat_path", "manhattan measures seat_approach_height's path: set reward.seat_approach_height > 0")
     _check(c.reward.seat_precision_scale > 0, "reward.seat_precision_scale", f"a distance, m (> 0), got {c.reward.seat_precision_scale}")
+    _check(c.reward.grasp_precision_scale > 0, "reward.grasp_precision_scale", f"a distance, m (> 0), got {c.reward.grasp_precision_scale}")
     _check(c.reward.grasp_fingers in (2, 3), "reward.grasp_fingers", f"must be 2 or 3 (of the hand's three fingers), got {c.reward.grasp_fingers}")
     _check(c.reward.failure in FAILURES, "reward.failure", f"unknown '{c.reward.failure}' (choose from {', '.join(FAILURES)})")
     g = c.gripper

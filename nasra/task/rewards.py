@@ -1,7 +1,8 @@
 """Eq. 1 of the paper, one small function per term:
 R = w1 * R_task - w2 * ||F_col||^2 - w3 * ||delta a||^2 + w4 * I_success,
 plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly), an optional
-linear collision charge (collision_linear, default 0) and an optional seat-precision cost (seat_precision, default 0)."""
+linear collision charge (collision_linear, default 0), an optional seat-precision cost (seat_precision, default 0) and
+an optional grasp-precision cost (grasp_precision, default 0)."""
 
 from __future__ import annotations
 
@@ -79,8 +80,9 @@ def absorbing_term(distance_cost: float, steps_left: int, failed: bool) -> float
 
 
 def distance_cost(w: RewardConfig, terms: dict[str, float]) -> float:
-    """w1 * R_task plus the seat-precision cost: the part of a step's reward that measures where the part is."""
-    return w.w1 * terms["task"] + w.seat_precision * terms.get("precision", 0.0)
+    """w1 * R_task plus the seat- and grasp-precision costs: the part of a step's reward that measures where the part
+    (and, before the grasp, the hand) is."""
+    return w.w1 * terms["task"] + w.seat_precision * terms.get("precision", 0.0) + w.grasp_precision * terms.get("grasp_precision", 0.0)
 
 
 def total(w: RewardConfig, terms: dict[str, float]) -> float:

@@ -15,3 +15,5 @@ failure: absorbing   # a failure (part off the table): absorbing (w1 R_task, and
 unheld_seat: at_release  # R_task's seat term while the part is not held: at_release (frozen at the last held step), no_gain (the worse of frozen and current: a part that falls away after a release costs; from scratch, seed 0: 0.0 % seen at 122 N mean peak, reports/README.md session 31) or current (the paper; pushing the part counts)
 seat_precision: 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / seat_precision_scale) on R_task's seat distance d: steep near the seat, where R_task's linear distance earns as little per cm as the carry
 seat_precision_scale: 0.05  # m: the precision cost is 0.76 of its weight at this distance, 0.96 at twice it
+grasp_precision: 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / grasp_precision_scale) on the tool-to-grasp-pose distance d until the part is held (0 after): steep over the reach's last cm
+grasp_precision_scale: 0.02  # m: as seat_precision_scale, for the grasp-precision cost
