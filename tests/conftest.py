@@ -1,7 +1,8 @@
-"""Shared fixtures: the real, composed and validated project config."""
+"""Shared fixtures: the real, composed and validated project config, and a migrated MLflow store in each tmp_path."""
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -32,3 +33,22 @@ def cfg_factory() -> Callable[..., NasraConfig]:
 
     yield make
     GlobalHydra.instance().clear()
+
+
+@pytest.fixture(scope="session")
+def empty_store(tmp_path_factory) -> Path:
+    """An empty sqlite MLflow store, its tables made by MLflow's own migrations once per session."""
+    from mlflow.tracking import MlflowClient
+
+    path = tmp_path_factory.mktemp("template") / "mlflow.db"
+    MlflowClient(f"sqlite:///{path}").search_experiments()
+    return path
+
+
+@pytest.fixture(autouse=True)
+def _migrated_store(request, empty_store) -> None:
+    """Each test with a tmp_path finds tmp_path/mlflow.db as a copy of empty_store: MLflow's migrations take 4-8 s per
+    new store here (alembic), about two dozen times a suite. Other names in tmp_path (other.db, db, store/mlflow.db:
+    test_jobs_that_open_a_new_store_at_once_all_get_one_experiment) stay new, so creating a store is still tested."""
+    if "tmp_path" in request.fixturenames:
+        shutil.copy(empty_store, request.getfixturevalue("tmp_path") / "mlflow.db")
