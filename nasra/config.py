@@ -190,6 +190,8 @@ class RewardConfig:
     seat_precision_scale: float = 0.05  # m: the distance over which seat_precision's cost goes from 0 to 0.76 of its weight
     grasp_precision: float = 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / grasp_precision_scale) of R_task's tool-to-grasp-pose distance d while the part is not held (0 once it is), steep over the last cm of the reach where R_task earns 1 cm per cm
     grasp_precision_scale: float = 0.02  # m: the distance over which grasp_precision's cost goes from 0 to 0.76 of its weight
+    approach_stiffness: float = 0.0  # not in Eq. 1 (0: off): weight of the cost alpha * tanh(d / approach_stiffness_scale) while the part is not held (alpha in [0, 1], d the tool-to-grasp-pose distance): the paper's compliant approach, a hand that closes short of the part pays (nasra.task.rewards.approach_stiffness_term)
+    approach_stiffness_scale: float = 0.02  # m: approach_stiffness's cost is 0.76 alpha at this distance from the grasp pose
 
 
 @dataclass
@@ -533,7 +535,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.cell.control_hz > 0, "cell.control_hz", f"must be > 0, got {c.cell.control_hz}")
     _check(c.cell.horizon_s > 0, "cell.horizon_s", f"must be > 0, got {c.cell.horizon_s}")
     _check(c.cell.seat_clearance >= 0, "cell.seat_clearance", "must be >= 0")
-    for w in ("w1", "w2", "w3", "w4", "collision_linear", "hold_potential", "tilt_length", "seat_precision", "grasp_precision"):
+    for w in ("w1", "w2", "w3", "w4", "collision_linear", "hold_potential", "tilt_length", "seat_precision", "grasp_precision", "approach_stiffness"):
         v = getattr(c.reward, w)
         _check(v >= 0, f"reward.{w}", f"weights are non-negative (Eq. 1 carries the signs), got {v}")
     _check(c.reward.unheld_seat in UNHELD_SEAT, "reward.unheld_seat", f"unknown '{c.reward.unheld_seat}' (choose from {', '.join(UNHELD_SEAT)})")
@@ -543,6 +545,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.reward.seat_path in SEAT_PATHS, "reward.seat_path", f"unknown '{c.reward.seat_path}' (choose from {', '.join(SEAT_PATHS)})")
     _check(c.reward.seat_path == "euclid" or c.reward.seat_approach_height > 0, "reward.seat_path", "manhattan measures seat_approach_height's path: set reward.seat_approach_height > 0")
     _check(c.reward.seat_precision_scale > 0, "reward.seat_precision_scale", f"a distance, m (> 0), got {c.reward.seat_precision_scale}")
+    _check(c.reward.approach_stiffness_scale > 0, "reward.approach_stiffness_scale", f"a distance, m (> 0), got {c.reward.approach_stiffness_scale}")
     _check(c.reward.grasp_precision_scale > 0, "reward.grasp_precision_scale", f"a distance, m (> 0), got {c.reward.grasp_precision_scale}")
     _check(c.reward.grasp_fingers in (2, 3), "reward.grasp_fingers", f"must be 2 or 3 (of the hand's three fingers), got {c.reward.grasp_fingers}")
     _check(c.reward.failure in FAILURES, "reward.failure", f"unknown '{c.reward.failure}' (choose from {', '.join(FAILURES)})")

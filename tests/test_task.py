@@ -622,22 +622,29 @@ def test_seat_precision_is_steep_at_the_seat_and_flat_far_from_it():
         assert r == pytest.approx(plain + 2 * info["reward_precision"]) and -1.0 < info["reward_precision"] < -0.5
 
 
-def test_grasp_precision_charges_the_open_hand_above_the_part_and_nothing_once_it_is_held():
+def test_grasp_precision_and_approach_stiffness_charge_a_hand_above_the_part_and_nothing_once_it_is_held():
     """reward.grasp_precision: -tanh(d / scale) of the tool-to-grasp-pose distance while the part is not held, with its
     weight in the step reward: 2-3 cm above the grasp pose (a reverse start past the closing stage) it is most of its
-    weight, and with the part in the hand it is 0. Like the seat cost, its last cm pays far more than a far one."""
+    weight, and with the part in the hand it is 0. Like the seat cost, its last cm pays far more than a far one.
+    reward.approach_stiffness: -alpha tanh(d / scale) there, so a hand that stiffens short of the part pays more each step."""
     last_cm = rewards.precision_term(0.0, 0.02) - rewards.precision_term(0.01, 0.02)
     far_cm = rewards.precision_term(0.10, 0.02) - rewards.precision_term(0.11, 0.02)
     assert last_cm > 100 * far_cm > 0
-    cfg = compose_config("sim", ["reward.grasp_precision=2", "noise=off", "perturbation=off"])
+    cfg = compose_config("sim", ["reward.grasp_precision=2", "reward.approach_stiffness=3", "noise=off", "perturbation=off"])
     task = AssemblyTask(cfg)
-    hold = np.r_[np.zeros(6), 0.0]
-    task.reset(0, start="reverse", depth=1.15, closing=0.1)
-    _, r, *_, info = task.step(task.command_from_action(hold))
-    assert not info["held"] and 0.015 < task.grasp_distance() < 0.04
-    assert info["reward_grasp_precision"] == pytest.approx(-np.tanh(task.grasp_distance() / 0.02))
-    plain = rewards.total(dataclasses.replace(cfg.reward, grasp_precision=0.0), {k[7:]: v for k, v in info.items() if k.startswith("reward_")})
-    assert r == pytest.approx(plain + 2 * info["reward_grasp_precision"]) and -1.0 < info["reward_grasp_precision"] < -0.5
+    task.reset(1, start="reverse", depth=1.15, closing=0.1)  # a gear: fingers closing 2.5 cm above it meet nothing
+    stiff = []
+    for _ in range(3):
+        _, r, *_, info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))  # the hand stiffens where it is
+        d = task.grasp_distance()
+        assert not info["held"] and 0.015 < d < 0.04
+        assert info["reward_grasp_precision"] == pytest.approx(-np.tanh(d / 0.02))
+        assert info["reward_approach_stiffness"] == pytest.approx(-task._alpha_action(task.alpha) * np.tanh(d / 0.02))
+        stiff.append(info["reward_approach_stiffness"])
+        plain = dataclasses.replace(cfg.reward, grasp_precision=0.0, approach_stiffness=0.0)
+        plain_r = rewards.total(plain, {k[7:]: v for k, v in info.items() if k.startswith("reward_")})
+        assert r == pytest.approx(plain_r + 2 * info["reward_grasp_precision"] + 3 * info["reward_approach_stiffness"])
+    assert -1.0 < info["reward_grasp_precision"] < -0.5 and stiff[0] > stiff[1] > stiff[2]
     task.reset(0, start="in_hand")
     _, r, *_, info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))
-    assert info["held"] and info["reward_grasp_precision"] == 0.0
+    assert info["held"] and info["reward_grasp_precision"] == 0.0 and info["reward_approach_stiffness"] == 0.0

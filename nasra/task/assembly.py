@@ -407,6 +407,9 @@ class AssemblyTask:
             terms["precision"] = rewards.precision_term(seat_distance, rw.seat_precision_scale)
         if rw.grasp_precision > 0:  # the reach's last cm, until the reward's hand-over to the seat stage (R_task's staging)
             terms["grasp_precision"] = 0.0 if self.grasped else rewards.precision_term(self.grasp_distance(), rw.grasp_precision_scale)
+        if rw.approach_stiffness > 0:
+            alpha = self._alpha_action(self.alpha)
+            terms["approach_stiffness"] = 0.0 if self.grasped else rewards.approach_stiffness_term(alpha, self.grasp_distance(), rw.approach_stiffness_scale)
         terms["absorbing"] = rewards.absorbing_term(rewards.distance_cost(rw, terms), self.max_steps - self.step_count, bool(failure))
         reward = rewards.total(rw, terms)
         self.prev_action = action

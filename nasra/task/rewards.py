@@ -2,7 +2,8 @@
 R = w1 * R_task - w2 * ||F_col||^2 - w3 * ||delta a||^2 + w4 * I_success,
 plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly), an optional
 linear collision charge (collision_linear, default 0), an optional seat-precision cost (seat_precision, default 0) and
-an optional grasp-precision cost (grasp_precision, default 0)."""
+an optional grasp-precision cost (grasp_precision, default 0) and an optional cost of a stiff hand on the approach
+(approach_stiffness, default 0)."""
 
 from __future__ import annotations
 
@@ -48,6 +49,13 @@ def precision_term(seat_distance: float, scale: float) -> float:
     return -float(np.tanh(seat_distance / scale))
 
 
+def approach_stiffness_term(alpha: float, grasp_distance: float, scale: float) -> float:
+    """-alpha * tanh(d / scale) while the part is not held (alpha in action units, [0, 1]; d the tool-to-grasp-pose
+    distance): the paper's "compliant on approach" as a cost. A hand that stiffens and closes short of the grasp pose pays
+    about alpha per step; closing at the grasp pose costs almost nothing, and once the part is held nothing."""
+    return -alpha * float(np.tanh(grasp_distance / scale))
+
+
 def collision_term(collision_force: float) -> float:
     """||F_col||^2 of the (filtered) collision force over the control step, N^2."""
     return collision_force**2
@@ -90,4 +98,5 @@ def total(w: RewardConfig, terms: dict[str, float]) -> float:
     eq1 = distance_cost(w, terms) - w.w2 * terms["collision"] - w.w3 * terms["smoothness"] + w.w4 * terms["success"]
     absorbing = terms.get("absorbing", 0.0) if w.failure == "absorbing" else 0.0
     linear = w.collision_linear * terms.get("collision_linear", 0.0)
-    return eq1 - linear + w.hold_potential * terms["hold_shaping"] + absorbing
+    stiff = w.approach_stiffness * terms.get("approach_stiffness", 0.0)
+    return eq1 - linear + stiff + w.hold_potential * terms["hold_shaping"] + absorbing

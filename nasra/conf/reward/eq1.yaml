@@ -17,3 +17,5 @@ seat_precision: 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / seat_p
 seat_precision_scale: 0.05  # m: the precision cost is 0.76 of its weight at this distance, 0.96 at twice it
 grasp_precision: 0.0  # not in Eq. 1 (0: off): weight of the cost tanh(d / grasp_precision_scale) on the tool-to-grasp-pose distance d until the part is held (0 after): steep over the reach's last cm
 grasp_precision_scale: 0.02  # m: as seat_precision_scale, for the grasp-precision cost
+approach_stiffness: 0.0  # not in Eq. 1 (0: off): weight of the cost alpha * tanh(d / approach_stiffness_scale) until the part is held (alpha in [0, 1], d tool to grasp pose): the paper's compliant approach, closing short of the part pays
+approach_stiffness_scale: 0.02  # m: the cost is 0.76 alpha this far from the grasp pose
