@@ -1,0 +1,50 @@
+"""Fork a training checkpoint with the gripper entries' exploration widened, for `nasra train ... resume=<dir>`:
+
+    python scripts/fork_checkpoint.py <checkpoint.pt> <new run dir> --gripper-log-std 0.0
+
+writes <new run dir>/checkpoints/last.pt: the same checkpoint (critic, optimizer, normalizer, RNG, frames, curriculum) with
+the actor's log std (before tanh) of alpha (and closure, decoupled) set to the value, still learned after
+(nasra.rl.models.set_gripper_log_std). controller.hparams.gripper_log_std does this at a run's start only, since a resume
+keeps the learned value. Why: where alpha's mode sits near a bound, tanh squashes a small spread against it and no sample
+opens (or closes) the hand (reports/README.md, sessions 37 and 45).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from nasra.rl import checkpoint
+from nasra.rl.models import log_std_parameter, make_actor, set_gripper_log_std
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("checkpoint", type=Path)
+    ap.add_argument("run_dir", type=Path)
+    ap.add_argument("--gripper-log-std", type=float, required=True)
+    args = ap.parse_args(argv)
+    out = args.run_dir / "checkpoints" / checkpoint.LAST
+    if not args.checkpoint.is_file():
+        ap.exit(2, f"error: no checkpoint at {args.checkpoint}\n")
+    if out.exists():
+        ap.exit(2, f"error: {out} exists: fork into a new run dir\n")
+    state = checkpoint.load(args.checkpoint)
+    if "critic" not in state or state.get("algorithm", "ppo") != "ppo":
+        ap.exit(2, f"error: {args.checkpoint} is not a PPO training checkpoint (no critic): fork a run's checkpoints/last.pt\n")
+    actor = make_actor(state["obs_dim"], state["act_dim"], state["hidden"], state["init_log_std"], bool(state.get("state_scale", False)),
+                       tuple(state.get("latent_shape") or ()) or None)  # fmt: skip
+    actor.load_state_dict(state["actor"])
+    rounded = lambda: [round(float(x), 3) for x in log_std_parameter(actor).detach()]  # noqa: E731
+    before = rounded()
+    set_gripper_log_std(actor, args.gripper_log_std)
+    state["actor"] = actor.state_dict()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    checkpoint.save(state, out)
+    print(f"{out}: {state['frames']} frames; log std {before} -> {rounded()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
