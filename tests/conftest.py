@@ -46,9 +46,9 @@ def empty_store(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(autouse=True)
-def _migrated_store(request, empty_store) -> None:
-    """Each test with a tmp_path finds tmp_path/mlflow.db as a copy of empty_store: MLflow's migrations take 4-8 s per
-    new store here (alembic), about two dozen times a suite. Other names in tmp_path (other.db, db, store/mlflow.db:
+def _migrated_store(request) -> None:
+    """Each test with a tmp_path finds tmp_path/mlflow.db as a copy of empty_store: MLflow's migrations took 7-8 s per
+    new store here under load (alembic), about two dozen times a suite. Other names in tmp_path (other.db, db, store/mlflow.db:
     test_jobs_that_open_a_new_store_at_once_all_get_one_experiment) stay new, so creating a store is still tested."""
     if "tmp_path" in request.fixturenames:
-        shutil.copy(empty_store, request.getfixturevalue("tmp_path") / "mlflow.db")
+        shutil.copy(request.getfixturevalue("empty_store"), request.getfixturevalue("tmp_path") / "mlflow.db")

@@ -1,9 +1,9 @@
 """Eq. 1 of the paper, one small function per term:
 R = w1 * R_task - w2 * ||F_col||^2 - w3 * ||delta a||^2 + w4 * I_success,
 plus an optional potential-based shaping term (hold_potential, default 0: Eq. 1 exactly), an optional
-linear collision charge (collision_linear, default 0), an optional seat-precision cost (seat_precision, default 0) and
-an optional grasp-precision cost (grasp_precision, default 0) and an optional cost of a stiff hand on the approach
-(approach_stiffness, default 0)."""
+linear collision charge (collision_linear, default 0), optional seat- and grasp-precision costs (seat_precision,
+grasp_precision, default 0) and an optional cost of a stiff hand on the approach (approach_stiffness, default 0; not part
+of distance_cost, so the absorbing failure does not charge it: it measures the hand, not where the part is)."""
 
 from __future__ import annotations
 
