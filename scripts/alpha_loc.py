@@ -20,6 +20,7 @@ from tensordict import TensorDict
 
 from nasra.cli import compose_config
 from nasra.rl.checkpoint import load
+from nasra.rl.models import log_std_parameter
 from nasra.rl.policy import PPOController
 from nasra.task.assembly import AssemblyTask
 
@@ -38,8 +39,10 @@ def main(argv: list[str]) -> int:
     task = AssemblyTask(compose_config("sim", ["cell.action_space=tool"]))
     for path in args.checkpoints:
         state = load(path)
+        if state.get("action_space") != "tool":
+            ap.exit(2, f"error: {path} was not trained with cell.action_space=tool (its action entry {TOOL_Z} is no tool z velocity)\n")
         policy = PPOController.from_state(state)
-        log_std = float(state["actor"]["module.0.module.1.state_independent_scale"][ALPHA])
+        log_std = float(log_std_parameter(policy.actor)[ALPHA])
         print(f"{path}: {state['frames']} frames, alpha log std {log_std:.2f}")
         for depth in args.depths:
             locs = []

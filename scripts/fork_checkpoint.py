@@ -16,7 +16,8 @@ import sys
 from pathlib import Path
 
 from nasra.rl import checkpoint
-from nasra.rl.models import log_std_parameter, make_actor, set_gripper_log_std
+from nasra.rl.models import log_std_parameter, set_gripper_log_std
+from nasra.rl.policy import PPOController
 
 
 def main(argv: list[str]) -> int:
@@ -33,9 +34,7 @@ def main(argv: list[str]) -> int:
     state = checkpoint.load(args.checkpoint)
     if "critic" not in state or state.get("algorithm", "ppo") != "ppo":
         ap.exit(2, f"error: {args.checkpoint} is not a PPO training checkpoint (no critic): fork a run's checkpoints/last.pt\n")
-    actor = make_actor(state["obs_dim"], state["act_dim"], state["hidden"], state["init_log_std"], bool(state.get("state_scale", False)),
-                       tuple(state.get("latent_shape") or ()) or None)  # fmt: skip
-    actor.load_state_dict(state["actor"])
+    actor = PPOController.from_state(state).actor  # the checkpoint's actor, built as nasra eval builds it
     rounded = lambda: [round(float(x), 3) for x in log_std_parameter(actor).detach()]  # noqa: E731
     before = rounded()
     set_gripper_log_std(actor, args.gripper_log_std)

@@ -395,8 +395,9 @@ class AssemblyTask:
             seat_distance = frozen if unheld_seat == "at_release" else max(frozen, seat_distance)  # no_gain: losses count
         else:
             self.seat_at_release = seat_distance
+        grasp_distance = self.grasp_distance()
         terms = {
-            "task": rewards.task_term(self.grasp_distance(), seat_distance, self.grasped, self.tool_tilt(), rw.tilt_length, rw.grasp_term == "both_stages"),
+            "task": rewards.task_term(grasp_distance, seat_distance, self.grasped, self.tool_tilt(), rw.tilt_length, rw.grasp_term == "both_stages"),
             "collision": rewards.collision_term(step_collision),
             "collision_linear": step_collision,  # ||F_col||, N (reward.collision_linear)
             "smoothness": rewards.smoothness_term(action, self.prev_action),
@@ -406,10 +407,10 @@ class AssemblyTask:
         if rw.seat_precision > 0:
             terms["precision"] = rewards.precision_term(seat_distance, rw.seat_precision_scale)
         if rw.grasp_precision > 0:  # the reach's last cm, until the reward's hand-over to the seat stage (R_task's staging)
-            terms["grasp_precision"] = 0.0 if self.grasped else rewards.precision_term(self.grasp_distance(), rw.grasp_precision_scale)
+            terms["grasp_precision"] = 0.0 if self.grasped else rewards.precision_term(grasp_distance, rw.grasp_precision_scale)
         if rw.approach_stiffness > 0:
             alpha = self._alpha_action(self.alpha)
-            terms["approach_stiffness"] = 0.0 if self.grasped else rewards.approach_stiffness_term(alpha, self.grasp_distance(), rw.approach_stiffness_scale)
+            terms["approach_stiffness"] = 0.0 if self.grasped else rewards.approach_stiffness_term(alpha, grasp_distance, rw.approach_stiffness_scale)
         terms["absorbing"] = rewards.absorbing_term(rewards.distance_cost(rw, terms), self.max_steps - self.step_count, bool(failure))
         reward = rewards.total(rw, terms)
         self.prev_action = action
