@@ -1,12 +1,12 @@
-"""Fork a training checkpoint with the gripper entries' exploration widened, for `nasra train ... resume=<dir>`:
+"""Fork a training checkpoint with the gripper's or the arm's exploration widened, for `nasra train ... resume=<dir>`:
 
-    python scripts/fork_checkpoint.py <checkpoint.pt> <new run dir> --gripper-log-std 0.0
+    python scripts/fork_checkpoint.py <checkpoint.pt> <new run dir> [--gripper-log-std 0.0] [--arm-log-std -0.7]
 
 writes <new run dir>/checkpoints/last.pt: the same checkpoint (critic, optimizer, normalizer, RNG, frames, curriculum) with
-the actor's log std (before tanh) of alpha (and closure, decoupled) set to the value, still learned after
-(nasra.rl.models.set_gripper_log_std). controller.hparams.gripper_log_std does this at a run's start only, since a resume
-keeps the learned value. Why: where alpha's mode sits near a bound, tanh squashes a small spread against it and no sample
-opens (or closes) the hand (reports/README.md, sessions 37 and 45).
+the actor's log std (before tanh) of alpha (and closure, decoupled), or of the six arm entries, set to the value, still
+learned after (nasra.rl.models.set_gripper_log_std, set_arm_log_std). controller.hparams.gripper_log_std does the first at a
+run's start only, since a resume keeps the learned value. Why: where an entry's mode sits far out on tanh, a small spread
+never samples the other side (no sample opens the hand, or stops the carry: reports/README.md, sessions 37, 45 and 46).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from nasra.rl import checkpoint
-from nasra.rl.models import log_std_parameter, set_gripper_log_std
+from nasra.rl.models import log_std_parameter, set_arm_log_std, set_gripper_log_std
 from nasra.rl.policy import PPOController
 
 
@@ -24,8 +24,11 @@ def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("checkpoint", type=Path)
     ap.add_argument("run_dir", type=Path)
-    ap.add_argument("--gripper-log-std", type=float, required=True)
+    ap.add_argument("--gripper-log-std", type=float)
+    ap.add_argument("--arm-log-std", type=float)
     args = ap.parse_args(argv)
+    if args.gripper_log_std is None and args.arm_log_std is None:
+        ap.exit(2, "error: give --gripper-log-std, --arm-log-std or both\n")
     out = args.run_dir / "checkpoints" / checkpoint.LAST
     if not args.checkpoint.is_file():
         ap.exit(2, f"error: no checkpoint at {args.checkpoint}\n")
@@ -37,7 +40,10 @@ def main(argv: list[str]) -> int:
     actor = PPOController.from_state(state).actor  # the checkpoint's actor, built as nasra eval builds it
     rounded = lambda: [round(float(x), 3) for x in log_std_parameter(actor).detach()]  # noqa: E731
     before = rounded()
-    set_gripper_log_std(actor, args.gripper_log_std)
+    if args.gripper_log_std is not None:
+        set_gripper_log_std(actor, args.gripper_log_std)
+    if args.arm_log_std is not None:
+        set_arm_log_std(actor, args.arm_log_std)
     state["actor"] = actor.state_dict()
     out.parent.mkdir(parents=True, exist_ok=True)
     checkpoint.save(state, out)

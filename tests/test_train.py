@@ -310,6 +310,13 @@ def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, cap
     forked, source = checkpoint.load(tmp_path / "f" / "checkpoints" / checkpoint.LAST), checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
     assert torch.equal(forked["actor"]["module.0.module.1.state_independent_scale"], torch.cat([scale[:6], torch.tensor([-2.0])]))
     assert all(torch.equal(v, source["critic"][k]) for k, v in forked["critic"].items()) and forked["frames"] == source["frames"]
+    subprocess.run([sys.executable, "scripts/fork_checkpoint.py", str(run_dir / "checkpoints" / checkpoint.LAST), str(tmp_path / "arm"),
+                    "--arm-log-std", "-0.5"], check=True)  # fmt: skip
+    arm = checkpoint.load(tmp_path / "arm" / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]
+    assert torch.equal(arm, torch.cat([torch.full((6,), -0.5), scale[6:]]))  # the arm's entries only
+    neither = subprocess.run([sys.executable, "scripts/fork_checkpoint.py", str(run_dir / "checkpoints" / checkpoint.LAST), str(tmp_path / "n")],
+                             capture_output=True, text=True)  # fmt: skip
+    assert neither.returncode == 2 and "--arm-log-std" in neither.stderr and not (tmp_path / "n").exists()
     with pytest.raises(SystemExit) as exc:
         train(tmp_path, "bad", "controller.hparams.gripper_log_std=0.0", "controller.hparams.log_std_final=-3.0")
     assert exc.value.code == 2 and "gripper_log_std" in capsys.readouterr().err

@@ -14,6 +14,8 @@ from tensordict.nn import AddStateIndependentNormalScale, NormalParamExtractor, 
 from torch import nn
 from torchrl.modules import MLP, ConvNet, ProbabilisticActor, TanhNormal, ValueOperator
 
+from nasra.task.assembly import N_ARM
+
 FUSED_WIDTH = 64  # features the image latent is fused to
 
 
@@ -120,10 +122,20 @@ def set_gripper_log_std(actor: ProbabilisticActor, log_std: float) -> None:
     """Set PPO's state-independent log scale of the gripper entries (action 6:) to log_std, still learned. Where the
     alpha mode sits near a bound, tanh squashes a small spread against it, so no sample closes (or opens) the hand
     (reports/README.md, session 37); a wider spread there samples both again."""
+    _set_log_std(actor, log_std, slice(N_ARM, None))
+
+
+def set_arm_log_std(actor: ProbabilisticActor, log_std: float) -> None:
+    """Set PPO's state-independent log scale of the six arm entries (action :6) to log_std, still learned: the same
+    squashing where an arm entry's mode sits far out on tanh (reports/README.md, session 46)."""
+    _set_log_std(actor, log_std, slice(0, N_ARM))
+
+
+def _set_log_std(actor: ProbabilisticActor, log_std: float, entries: slice) -> None:
     scale = log_std_parameter(actor)
     assert scale is not None, "a PPO actor (state-independent scale)"
     with torch.no_grad():
-        scale[6:].fill_(log_std)
+        scale[entries].fill_(log_std)
 
 
 def mean_log_std(actor: ProbabilisticActor) -> float | None:
