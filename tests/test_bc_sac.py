@@ -25,7 +25,7 @@ from nasra.rl.sac import SACLearner
 from nasra.rollout import run_episode
 from nasra.task.assembly import AssemblyTask
 
-SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
+SMOKE = ["debug=smoke", "controller.hparams.env_threads=1", "collector=local"]  # no worker processes to start (test_scaleout.py runs them)
 
 
 def _expert(cfg_factory, *overrides: str):

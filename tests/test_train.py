@@ -18,12 +18,15 @@ from nasra.rl.models import log_std_parameter, make_actor, set_gripper_log_std, 
 from nasra.rl.ppo import LR_BOUNDS, adapted_lr
 from nasra.rl.train import batch_metrics
 
-SMOKE = ["debug=smoke", "controller.hparams.env_threads=1"]
+# collector=local: no worker processes to start for each run (seconds each). The tests of the workers themselves, here and in
+# test_scaleout.py, run the default collector=processes (WORKERS).
+SMOKE = ["debug=smoke", "controller.hparams.env_threads=1", "collector=local"]
+WORKERS = [*SMOKE[:-1], "collector=processes"]
 
 
-def train(tmp: Path, run: str, *overrides: str) -> Path:
+def train(tmp: Path, run: str, *overrides: str, smoke: list[str] = SMOKE) -> Path:
     run_dir = tmp / run
-    main(["train", "controller=ppo", f"hydra.run.dir={run_dir}", f"logger.tracking_uri=sqlite:///{tmp / 'mlflow.db'}", *SMOKE, *overrides])
+    main(["train", "controller=ppo", f"hydra.run.dir={run_dir}", f"logger.tracking_uri=sqlite:///{tmp / 'mlflow.db'}", *smoke, *overrides])
     return run_dir
 
 
@@ -185,7 +188,7 @@ def test_env_workers_step_distinct_scenes_in_processes(tmp_path, cfg_factory):
         assert not torch.allclose(obs[0], obs[1])  # not the same episodes twice
     finally:
         env.close()
-    run_dir = train(tmp_path, "w", "collector=local", "controller.hparams.env_workers=2")
+    run_dir = train(tmp_path, "w", "controller.hparams.env_workers=2")
     assert checkpoint.load(run_dir / "checkpoints" / checkpoint.FINAL)["frames"] == 2048
 
 
@@ -245,8 +248,8 @@ def test_ppo_learns_the_reach_variant(tmp_path):
     run_dir = train(
         tmp_path, "reach", "cell.task=reach", "cell.horizon_s=2.0", "noise=off", "perturbation=off", "randomization=off",
         "controller.hparams.total_frames=24576", "controller.hparams.num_envs=16", "controller.hparams.frames_per_batch=2048",
-        "controller.hparams.epochs=8", "controller.hparams.eval_every_frames=1000000", "controller.hparams.eval_trials=4",
-    )  # fmt: skip
+        "controller.hparams.epochs=8", "controller.hparams.eval_every_frames=1000000", "controller.hparams.eval_trials=4", smoke=WORKERS,
+    )  # fmt: skip  # WORKERS: 24 k frames on both cores
     state = checkpoint.load(run_dir / "checkpoints" / checkpoint.FINAL)
     mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
     hist = mlflow.tracking.MlflowClient().get_metric_history(state["mlflow_run_id"], "train/episode_reward")
@@ -370,10 +373,10 @@ def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):
     starts' depths under it (their mean depth rises above 0), and a resume continues from the checkpoint's frontier."""
     rev = ["controller.hparams.reverse_starts=1.0", "controller.hparams.reverse_window=4", "controller.hparams.reverse_advance_at=0.05",
            "controller.hparams.reverse_step=0.05"]  # fmt: skip
-    run_dir = train(tmp_path, "rc", *rev, "controller.hparams.total_frames=1024")
+    run_dir = train(tmp_path, "rc", *rev, "controller.hparams.total_frames=1024", smoke=WORKERS)
     first = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["reverse_curriculum"]
     main(["train", "controller=ppo", f"resume={run_dir}", f"hydra.run.dir={tmp_path / 'rc2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
-          *SMOKE, *rev, "controller.hparams.total_frames=2048"])  # fmt: skip
+          *WORKERS, *rev, "controller.hparams.total_frames=2048"])  # fmt: skip
     state = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
     mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
     history = lambda key: [m.value for m in sorted(mlflow.tracking.MlflowClient().get_metric_history(state["mlflow_run_id"], key), key=lambda m: m.step)]  # noqa: E731
