@@ -67,8 +67,8 @@ class RemoteCollector(Collector):
         if freeze:
             vn.freeze()
 
-    def set_reverse_frontier(self, frontier: float, band: float) -> None:
-        self.env.base_env.set_reverse_frontier(frontier, band)
+    def set_reverse_frontier(self, frontier: float, band: float, replay_weights: list[float] | None = None) -> None:
+        self.env.base_env.set_reverse_frontier(frontier, band, replay_weights)
 
 
 def _remote_env(cfg: NasraConfig, hp: TrainConfig, seed: int):
@@ -137,9 +137,9 @@ class WorkerCollection:
         if len(states) > 1:
             self._push(merged)
 
-    def set_reverse_frontier(self, frontier: float, band: float) -> None:
-        """The reverse curriculum's frontier into every worker's env (nasra.rl.curriculum), between two batches."""
-        self.collector.map_fn("set_reverse_frontier", list_of_args=[(frontier, band)] * self.n)
+    def set_reverse_frontier(self, frontier: float, band: float, replay_weights: list[float] | None = None) -> None:
+        """The reverse curriculum's frontier (and replay weights) into every worker's env (nasra.rl.curriculum), between two batches."""
+        self.collector.map_fn("set_reverse_frontier", list_of_args=[(frontier, band, replay_weights)] * self.n)
 
     def __iter__(self):
         for data in self.collector:

@@ -252,6 +252,7 @@ class ServerConfig:
 
 
 REVERSE_GATES = ("per_kind", "pooled")  # controller.hparams.reverse_gate (nasra.rl.curriculum)
+REVERSE_REPLAYS = ("uniform", "failing")  # controller.hparams.reverse_replay (nasra.rl.curriculum)
 REVERSE_ENDS = {"in_hand": 1.0, "pick": 2.0}  # controller.hparams.reverse_end -> the deepest frontier (AssemblyTask.reset's depth)
 
 
@@ -306,6 +307,7 @@ class TrainConfig:
     reverse_advance_at: float = 0.5  # reverse: the band's success rate that moves the frontier on
     reverse_window: int = 64  # reverse: band episodes per decision
     reverse_gate: str = "per_kind"  # reverse: per_kind (the worst part kind's band success decides) or pooled (all episodes')
+    reverse_replay: str = "uniform"  # reverse: the replayed half's depths on [0, frontier]: uniform, or failing (weighted by each bin's failure rate)
     reverse_end: str = "in_hand"  # reverse: where the path ends: in_hand (depth 1, held at the pick pose) or pick (depth 2: on past it with the hand open, back to the pick start)
     reverse_closing: float = 0.0  # reverse_end=pick: depths (1, 1 + this] are the grasp closing at the grasp pose, arm still (nasra.task.assembly.start_grip); 0: none
     collector: CollectorConfig = field(default_factory=CollectorConfig)  # `collector=local|ray` (conf/collector/)
@@ -481,6 +483,7 @@ def train_hparams(c: NasraConfig) -> PPOConfig | SACConfig:
     _check(hp.reverse_closing == 0 or hp.reverse_end == "pick", "controller.hparams.reverse_closing",
            f"the closing stage lies past depth 1: set controller.hparams.reverse_end=pick (got {hp.reverse_end})")  # fmt: skip
     _check(hp.reverse_gate in REVERSE_GATES, "controller.hparams.reverse_gate", f"one of {', '.join(REVERSE_GATES)}, got '{hp.reverse_gate}'")
+    _check(hp.reverse_replay in REVERSE_REPLAYS, "controller.hparams.reverse_replay", f"one of {', '.join(REVERSE_REPLAYS)}, got '{hp.reverse_replay}'")
     if isinstance(hp, PPOConfig):
         _check(0 <= hp.lmbda <= 1, "controller.hparams.lmbda", "must lie in [0, 1]")
         _check(hp.desired_kl is None or hp.desired_kl > 0, "controller.hparams.desired_kl", f"a KL target > 0 or null, got {hp.desired_kl}")

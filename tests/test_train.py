@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import mlflow
+import numpy as np
 import pandas as pd
 import pytest
 import torch
@@ -368,11 +369,36 @@ def test_reverse_curriculum_moves_its_frontier_only_when_its_band_succeeds():
         assert capped.frontier == deepest
 
 
+def test_failing_replay_draws_the_replayed_starts_where_they_fail_and_keeps_its_tally(cfg_factory):
+    """reverse_replay=failing: a bin whose replayed starts all seat gets REPLAY_FLOOR's weight, one whose starts all fail
+    and one not yet seen get 1; the env then draws the replayed half by those weights (uniform would put 25 % of all the
+    reverse starts below 0.25 here); the tally is checkpointed."""
+    from nasra.envs.torchrl_env import BatchedAssemblyEnv
+    from nasra.rl.curriculum import REPLAY_FLOOR, REVERSE, ReverseCurriculum
+
+    cur = ReverseCurriculum(step=0.025, band=0.05, advance_at=0.5, window=10_000, replay="failing", frontier=0.5)
+    assert ReverseCurriculum(step=0.025, band=0.05, advance_at=0.5, window=1).replay_weights() is None  # uniform
+    cur.update(_episode_ends([REVERSE] * 40, [0.02] * 20 + [0.27] * 20, [1.0] * 20 + [0.0] * 20))
+    weights = cur.replay_weights()
+    assert len(weights) == 20 and weights[0] == REPLAY_FLOOR and weights[5] == 1.0 and weights[1] == 1.0  # depth 0.02, 0.27, unseen
+    again = ReverseCurriculum(step=0.025, band=0.05, advance_at=0.5, window=10_000, replay="failing")
+    again.load_state_dict(cur.state_dict())
+    assert again.replay_weights() == weights and again.replay_tally == cur.replay_tally
+    env = BatchedAssemblyEnv(cfg_factory("train", ["cell.horizon_s=0.4"]), 1, threads=1, seed=0, starts={"reverse": 1.0})
+    env.set_reverse_frontier(0.5, 0.05, [REPLAY_FLOOR] * 5 + [1.0] * 15)  # [0, 0.25) mastered, [0.25, 0.5] failing
+    depths = env._draw_depths(np.full(4000, "reverse"))
+    env.close()
+    assert depths.max() <= 0.5 and (depths >= 0.45).mean() > 0.55  # the band's half, and the replay's 1 / 5.5 of its half in the band's bin
+    shallow = (depths < 0.25).mean()  # weighted: 0.5 * 0.1 * 5 / (0.1 * 5 + 5) = 4.5 %
+    assert 0.02 < shallow < 0.08, shallow
+
+
 def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):
     """collector=processes (the default): the frontier moves in the training process, the worker processes draw their reverse
-    starts' depths under it (their mean depth rises above 0), and a resume continues from the checkpoint's frontier."""
+    starts' depths under it (their mean depth rises above 0), and a resume continues from the checkpoint's frontier and
+    reverse_replay=failing's tally (whose weights reach the workers every batch)."""
     rev = ["controller.hparams.reverse_starts=1.0", "controller.hparams.reverse_window=4", "controller.hparams.reverse_advance_at=0.05",
-           "controller.hparams.reverse_step=0.05"]  # fmt: skip
+           "controller.hparams.reverse_step=0.05", "controller.hparams.reverse_replay=failing"]  # fmt: skip
     run_dir = train(tmp_path, "rc", *rev, "controller.hparams.total_frames=1024", smoke=WORKERS)
     first = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["reverse_curriculum"]
     main(["train", "controller=ppo", f"resume={run_dir}", f"hydra.run.dir={tmp_path / 'rc2'}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
@@ -384,3 +410,5 @@ def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):
     assert first["frontier"] > 0 and frontier[1] == pytest.approx(first["frontier"])
     assert frontier == sorted(frontier) and frontier[-1] == pytest.approx(state["reverse_curriculum"]["frontier"])
     assert max(history("train/reverse_depth_mean")) > 0
+    episodes = lambda cur: sum(n for n, _ in cur["replay_tally"])  # noqa: E731
+    assert 0 < episodes(first) < episodes(state["reverse_curriculum"])  # decayed by 0.98 a batch, so not a count: it grew

@@ -27,6 +27,7 @@ STEP_INFO = ("success", "collision_force", "alpha", "held")  # written at every 
 INFO_KEYS = (*STEP_INFO, "start", "start_depth", "part_kind")
 PART_KINDS = tuple(KINDS)
 JOBS_PER_THREAD = 4
+REPLAY_BIN = 0.05  # reverse_replay=failing: the replayed depths' bins (share of the path; reverse_band's default width)
 
 
 class BatchedAssemblyEnv(EnvBase):
@@ -42,6 +43,7 @@ class BatchedAssemblyEnv(EnvBase):
             raise ValueError(f"starts: unknown start kinds {sorted(unknown)} (choose from {START_KINDS[1:]})")
         self.start_fractions = {k: starts.get(k, 0.0) for k in START_KINDS[1:]}
         self.reverse_frontier = self.reverse_band = 0.0  # the reverse starts' deepest depth and its band (set_reverse_frontier)
+        self.replay_weights: np.ndarray | None = None  # per REPLAY_BIN bin from depth 0; None: the replay is uniform on [0, frontier]
         self.reverse_closing = reverse_closing  # the closing stage's span past depth 1 (AssemblyTask.reset's closing)
         self.scale = action_scale(cfg_action_dim(cfg), joint_speed_scale)
         self.tasks = [AssemblyTask(cfg) for _ in range(num_envs)]
@@ -92,9 +94,10 @@ class BatchedAssemblyEnv(EnvBase):
             for f in [pool.submit(fn, idx) for pool, idx in zip(pools, idx_sets, strict=True)]:
                 f.result()
 
-    def set_reverse_frontier(self, frontier: float, band: float) -> None:
+    def set_reverse_frontier(self, frontier: float, band: float, replay_weights: list[float] | None = None) -> None:
         """Where the next reverse starts are drawn (_draw_depths); nasra.rl.curriculum moves it during training."""
         self.reverse_frontier, self.reverse_band = float(frontier), float(band)
+        self.replay_weights = None if replay_weights is None else np.asarray(replay_weights, dtype=float)
 
     def _reset_some(self, idx: np.ndarray, seeds: np.ndarray, starts: np.ndarray, depths: np.ndarray) -> None:
         for i, s, start, depth in zip(idx, seeds, starts, depths, strict=True):
@@ -129,16 +132,30 @@ class BatchedAssemblyEnv(EnvBase):
         return np.array([*fractions, "pick"])[np.searchsorted(edges, u, side="right")]
 
     def _draw_depths(self, starts: np.ndarray) -> np.ndarray:
-        """Each reverse start's depth: half of them uniform on [0, frontier] (the stages already learned, replayed), half
-        uniform on the band [frontier - band, frontier] (where the curriculum decides whether to advance); 0 for the
-        other starts. No draw without reverse starts (the seeds stay those of older runs)."""
+        """Each reverse start's depth: half of them on [0, frontier] (the stages already learned, replayed: uniform, or
+        by replay_weights), half uniform on the band [frontier - band, frontier] (where the curriculum decides whether to
+        advance); 0 for the other starts. No draw without reverse starts (the seeds stay those of older runs)."""
         depths = np.zeros(starts.size)
         rev = np.flatnonzero(starts == "reverse")
         if rev.size:
             f = self.reverse_frontier
-            low = np.where(self.seed_rng.random(rev.size) < 0.5, 0.0, max(0.0, f - self.reverse_band))
+            replayed = self.seed_rng.random(rev.size) < 0.5
+            low = np.where(replayed, 0.0, max(0.0, f - self.reverse_band))
             depths[rev] = low + self.seed_rng.random(rev.size) * (f - low)
+            if self.replay_weights is not None and replayed.any() and f > 0:
+                depths[rev[replayed]] = self._weighted_replay(int(replayed.sum()), f, self.replay_weights)
         return depths
+
+    def _weighted_replay(self, n: int, frontier: float, weights: np.ndarray) -> np.ndarray:
+        """n depths on [0, frontier]: a REPLAY_BIN bin drawn by its weight times its width below the frontier, then
+        uniform within it."""
+        lo = np.arange(0.0, frontier - 1e-9, REPLAY_BIN)
+        width = np.minimum(lo + REPLAY_BIN, frontier) - lo
+        w = np.ones(lo.size)
+        k = min(lo.size, weights.size)
+        w[:k] = weights[:k]
+        pick = self.seed_rng.choice(lo.size, size=n, p=w * width / (w * width).sum())
+        return lo[pick] + self.seed_rng.random(n) * width[pick]
 
     def _step_some(self, idx: np.ndarray, actions: np.ndarray) -> None:
         for i in idx:

@@ -286,7 +286,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             if curriculum is not None:
                 before = curriculum.frontier
                 metrics |= curriculum.update(data)
-                if curriculum.frontier != before:
+                if curriculum.frontier != before or curriculum.replay != "uniform":  # failing: new weights each batch
                     share_frontier(curriculum, collector, env)  # before the next batch is collected
             t0 = time.perf_counter()
             torch.set_num_threads(hp.update_threads)  # the env threads wait for the update: its cores are free

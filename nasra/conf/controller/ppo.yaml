@@ -61,3 +61,6 @@ hparams:               # training (schema: nasra.config.PPOConfig)
                                # way with the arm still (1: closed, as held; 1 + this: open); the open hand's path then fills (1 + this, 2]
   reverse_gate: per_kind       # reverse: per_kind, the worst part kind's band success decides (each kind at least 1/8 of the window);
                                # pooled, all band episodes' (session 39's run R: the frontier moved on while every gear failed)
+  reverse_replay: uniform      # reverse: the replayed half's depths: uniform on [0, frontier]; failing, each 0.05-wide bin drawn in
+                               # proportion to its recent failure rate (at least 0.1): Florensa et al.'s starts of middling success,
+                               # not the mastered ones (session 46: 24/24 seated at depth 0, 2-7/24 at 0.25-1.0)
