@@ -1,7 +1,7 @@
 """PPO training: smoke run -> checkpoint -> eval, resume, action bounds, and learning an easy variant."""
 
 import math
-import subprocess
+import runpy
 import sys
 from pathlib import Path
 
@@ -307,20 +307,23 @@ def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, cap
     scale = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]
     assert torch.allclose(scale[:6], torch.full((6,), -1.0), atol=0.05) and abs(float(scale[6])) < 0.05
     assert not torch.equal(scale, torch.tensor([-1.0] * 6 + [0.0]))  # learned: the updates moved it
-    # a resume keeps it; scripts/fork_checkpoint.py sets it in a copy of the checkpoint, all else as it was
-    fork = subprocess.run([sys.executable, "scripts/fork_checkpoint.py", str(run_dir / "checkpoints" / checkpoint.LAST), str(tmp_path / "f"),
-                           "--gripper-log-std", "-2.0"], capture_output=True, text=True, check=True)  # fmt: skip
-    assert "1024 frames" in fork.stdout
+    # a resume keeps it; scripts/fork_checkpoint.py sets it in a copy of the checkpoint, all else as it was (run in this
+    # process: a subprocess would import torch again, ~7 s each)
+    fork = runpy.run_path("scripts/fork_checkpoint.py")["main"]
+    source_path = str(run_dir / "checkpoints" / checkpoint.LAST)
+    capsys.readouterr()
+    assert fork([source_path, str(tmp_path / "f"), "--gripper-log-std", "-2.0"]) == 0
+    assert "1024 frames" in capsys.readouterr().out
     forked, source = checkpoint.load(tmp_path / "f" / "checkpoints" / checkpoint.LAST), checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)
     assert torch.equal(forked["actor"]["module.0.module.1.state_independent_scale"], torch.cat([scale[:6], torch.tensor([-2.0])]))
     assert all(torch.equal(v, source["critic"][k]) for k, v in forked["critic"].items()) and forked["frames"] == source["frames"]
-    subprocess.run([sys.executable, "scripts/fork_checkpoint.py", str(run_dir / "checkpoints" / checkpoint.LAST), str(tmp_path / "arm"),
-                    "--arm-log-std", "-0.5"], check=True)  # fmt: skip
+    assert fork([source_path, str(tmp_path / "arm"), "--arm-log-std", "-0.5"]) == 0
     arm = checkpoint.load(tmp_path / "arm" / "checkpoints" / checkpoint.LAST)["actor"]["module.0.module.1.state_independent_scale"]
     assert torch.equal(arm, torch.cat([torch.full((6,), -0.5), scale[6:]]))  # the arm's entries only
-    neither = subprocess.run([sys.executable, "scripts/fork_checkpoint.py", str(run_dir / "checkpoints" / checkpoint.LAST), str(tmp_path / "n")],
-                             capture_output=True, text=True)  # fmt: skip
-    assert neither.returncode == 2 and "--arm-log-std" in neither.stderr and not (tmp_path / "n").exists()
+    with pytest.raises(SystemExit) as exc:
+        fork([source_path, str(tmp_path / "n")])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "--arm-log-std" in err and len(err.splitlines()) == 1 and not (tmp_path / "n").exists()
     with pytest.raises(SystemExit) as exc:
         train(tmp_path, "bad", "controller.hparams.gripper_log_std=0.0", "controller.hparams.log_std_final=-3.0")
     assert exc.value.code == 2 and "gripper_log_std" in capsys.readouterr().err
