@@ -400,6 +400,8 @@ def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):
     """collector=processes (the default): the frontier moves in the training process, the worker processes draw their reverse
     starts' depths under it (their mean depth rises above 0), and a resume continues from the checkpoint's frontier and
     reverse_replay=failing's tally (whose weights reach the workers every batch)."""
+    from nasra.rl.curriculum import REPLAY_DECAY
+
     rev = ["controller.hparams.reverse_starts=1.0", "controller.hparams.reverse_window=4", "controller.hparams.reverse_advance_at=0.05",
            "controller.hparams.reverse_step=0.05", "controller.hparams.reverse_replay=failing"]  # fmt: skip
     run_dir = train(tmp_path, "rc", *rev, "controller.hparams.total_frames=1024", smoke=WORKERS)
@@ -413,5 +415,9 @@ def test_reverse_curriculum_reaches_the_workers_and_survives_a_resume(tmp_path):
     assert first["frontier"] > 0 and frontier[1] == pytest.approx(first["frontier"])
     assert frontier == sorted(frontier) and frontier[-1] == pytest.approx(state["reverse_curriculum"]["frontier"])
     assert max(history("train/reverse_depth_mean")) > 0
-    episodes = lambda cur: sum(n for n, _ in cur["replay_tally"])  # noqa: E731
-    assert 0 < episodes(first) < episodes(state["reverse_curriculum"])  # decayed by 0.98 a batch, so not a count: it grew
+    # the resumed leg's 2 batches decay the restored tally twice and add their own episodes: no bin falls below that bound
+    # (a tally restarted at the resume would hold only the new leg's episodes), and some bin grew
+    before, after = first["replay_tally"], state["reverse_curriculum"]["replay_tally"]
+    assert sum(n for n, _ in before) > 0 and len(after) == len(before)
+    assert all(n2 >= REPLAY_DECAY**2 * n1 - 1e-9 for (n1, _), (n2, _) in zip(before, after, strict=True))
+    assert any(n2 > REPLAY_DECAY**2 * n1 + 0.5 for (n1, _), (n2, _) in zip(before, after, strict=True))
