@@ -324,6 +324,21 @@ def test_gripper_log_std_widens_a_squashed_alpha_and_stays_learned(tmp_path, cap
         fork([source_path, str(tmp_path / "n")])
     err = capsys.readouterr().err
     assert exc.value.code == 2 and "--arm-log-std" in err and len(err.splitlines()) == 1 and not (tmp_path / "n").exists()
+    with pytest.raises(SystemExit) as exc:  # this run had no reverse starts: nothing to set, one line, nothing written
+        fork([source_path, str(tmp_path / "n"), "--reverse-frontier", "0.25"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "no reverse curriculum" in err and len(err.splitlines()) == 1 and not (tmp_path / "n").exists()
+    # --reverse-frontier moves a frontier back (a run never does) and empties the band's window; the replay tally stays
+    curriculum = {"frontier": 1.175, "counts": {"gear": [40, 3]}, "replay_tally": [[5.0, 1.0]] * 40}
+    checkpoint.save(source | {"reverse_curriculum": curriculum}, tmp_path / "rc.pt")
+    assert fork([str(tmp_path / "rc.pt"), str(tmp_path / "back"), "--reverse-frontier", "0.25"]) == 0
+    assert "1.175 -> 0.250" in capsys.readouterr().out
+    moved = checkpoint.load(tmp_path / "back" / "checkpoints" / checkpoint.LAST)
+    assert moved["reverse_curriculum"] == curriculum | {"frontier": 0.25, "counts": {}}
+    assert torch.equal(moved["actor"]["module.0.module.1.state_independent_scale"], scale)  # no log std given: the actor as it was
+    with pytest.raises(SystemExit) as exc:
+        fork([str(tmp_path / "rc.pt"), str(tmp_path / "far"), "--reverse-frontier", "2.5"])
+    assert exc.value.code == 2 and "outside [0, 2.0]" in capsys.readouterr().err and not (tmp_path / "far").exists()
     with pytest.raises(SystemExit) as exc:
         train(tmp_path, "bad", "controller.hparams.gripper_log_std=0.0", "controller.hparams.log_std_final=-3.0")
     assert exc.value.code == 2 and "gripper_log_std" in capsys.readouterr().err
