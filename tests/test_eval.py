@@ -137,3 +137,22 @@ def test_multirun_over_controllers(tmp_path):
     runs = mlflow.search_runs(experiment_names=["nasra"])
     assert sorted(runs["tags.nasra.controller"]) == ["hold", "random"]
     assert len(list((tmp_path / "sweep").glob("*/trials.parquet"))) == 2
+
+
+def test_depth_profile_reads_each_depths_seated_counts_and_names_bad_input(tmp_path, capsys):
+    """scripts/depth_profile.py: the seated counts of each <prefix>_<depth>.txt (seat_probe's last line), summed over the
+    kinds per depth, and a figure; an unfinished probe file or no file at all is one line, exit 2, and no figure."""
+    import runpy
+
+    profile = runpy.run_path("scripts/depth_profile.py")["main"]
+    (tmp_path / "p_0.25.txt").write_text("table ...\n\nseated: gear 4/11, housing 2/9, shaft 0/4\n")
+    (tmp_path / "p_0.5.txt").write_text("table ...\n\nseated: gear 6/11, housing 3/9, shaft 1/4\n")
+    (tmp_path / "p_notes.txt").write_text("not a depth: skipped\n")
+    assert profile([str(tmp_path / "fig.png"), f"A={tmp_path / 'p'}"]) == 0
+    assert "A: 0.25 6/24 (gear 4/11, housing 2/9, shaft 0/4); 0.5 10/24" in capsys.readouterr().out
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    (tmp_path / "q_0.25.txt").write_text("a probe still running\n")
+    for prefix, named in (("q", "no 'seated:' line"), ("none", "no ")):
+        assert profile([str(tmp_path / "bad.png"), f"B={tmp_path / prefix}"]) == 2
+        err = capsys.readouterr().err
+        assert named in err and len(err.splitlines()) == 1 and not (tmp_path / "bad.png").exists()
