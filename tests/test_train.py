@@ -372,6 +372,8 @@ def test_reverse_curriculum_moves_its_frontier_only_when_its_band_succeeds():
     again = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=4, gate="pooled")
     again.load_state_dict(cur.state_dict())
     assert again == cur
+    again.load_state_dict(cur.state_dict() | {"frontier": 1.5})  # a fork past this run's reverse_end (in_hand: 1) stops at it
+    assert again.frontier == 1.0
 
     kinds = ["shaft"] * 12 + ["gear"] * 4
     per_kind = ReverseCurriculum(step=0.1, band=0.05, advance_at=0.5, window=16)  # the default gate

@@ -98,7 +98,7 @@ class ReverseCurriculum:
         return {"frontier": self.frontier, "counts": {k: list(v) for k, v in self.counts.items()}, "replay_tally": [list(t) for t in self.replay_tally]}
 
     def load_state_dict(self, state: dict) -> None:
-        self.frontier = float(state["frontier"])
+        self.frontier = min(self.end, float(state["frontier"]))  # a fork's (fork_checkpoint.py) past this run's reverse_end: its end
         self.counts = {k: [int(n), int(s)] for k, (n, s) in state.get("counts", {}).items()}
         self.replay_tally = [[float(n), float(s)] for n, s in state.get("replay_tally", [])]  # none before session 46: a fresh tally
 
