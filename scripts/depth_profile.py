@@ -46,6 +46,11 @@ def read_profile(prefix: str) -> dict[float, dict[str, tuple[int, int]]]:
     return dict(sorted(profile.items()))
 
 
+def pooled(kinds: dict[str, tuple[int, int]]) -> tuple[int, int]:
+    """(seated, trials) over every part kind of one depth."""
+    return sum(s for s, _ in kinds.values()), sum(n for _, n in kinds.values())
+
+
 def main(argv: list[str]) -> int:
     if len(argv) < 2 or not argv[0].endswith(".png") or any("=" not in a for a in argv[1:]):
         print("error: usage: python scripts/depth_profile.py <out.png> LABEL=PREFIX ...", file=sys.stderr)
@@ -59,11 +64,10 @@ def main(argv: list[str]) -> int:
     panels = ["all", *(kind for kind in KINDS if kind in seen)]
     fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.4), sharey=True)
     for label, profile in profiles.items():
-        print(f"{label}: " + "; ".join(f"{d:g} {sum(s for s, _ in k.values())}/{sum(n for _, n in k.values())}"
-                                       + " (" + ", ".join(f"{kind} {s}/{n}" for kind, (s, n) in k.items()) + ")" for d, k in profile.items()))
+        print(f"{label}: " + "; ".join("{:g} {}/{} ({})".format(d, *pooled(k), ", ".join(f"{kind} {s}/{n}" for kind, (s, n) in k.items()))
+                                       for d, k in profile.items()))
         for ax, panel in zip(axes, panels, strict=True):
-            counts = [(d, sum(s for s, _ in k.values()), sum(n for _, n in k.values())) if panel == "all" else (d, *k[panel])
-                      for d, k in profile.items() if panel == "all" or panel in k]
+            counts = [(d, *(pooled(k) if panel == "all" else k[panel])) for d, k in profile.items() if panel == "all" or panel in k]
             depths = [d for d, _, n in counts if n]
             shares = [s / n for _, s, n in counts if n]
             low, high = zip(*(wilson(s, n) for _, s, n in counts if n), strict=True) if depths else ((), ())
