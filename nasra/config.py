@@ -17,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
 ACTION_SPACES = ("joint", "tool")
+TOOL_TILTS = ("free", "level")
 UNHELD_SEAT = ("current", "at_release", "no_gain")
 GRASP_TERMS = ("first_stage", "both_stages")
 FAILURES = ("end", "absorbing")
@@ -43,6 +44,7 @@ class CellConfig:
     action_space: str = "joint"  # a policy's six arm entries: joint velocities (the paper), or tool, the tool's twist in the world frame (AssemblyTask._tool_to_joints)
     tool_speed: float = 0.5  # tool: the linear entries' 1.0 (before the policy's joint_speed_scale), m/s
     tool_rate: float = 2.0  # tool: the angular entries' 1.0 (before joint_speed_scale), rad/s
+    tool_tilt: str = "free"  # tool: free, the policy's three angular entries turn the tool; level, its roll and pitch entries are unused and the tool is turned back to straight down (AssemblyTask._tool_to_joints)
     tcp_floor: bool = False  # a safety plane for policies: the part of a joint-velocity action that would take the TCP below gripper.MIN_TCP_Z (where the open tips touch the table) within a control step is projected out (scripted commands bypass it)
     control_hz: float = 25.0  # policy rate (the paper's 25 Hz); substeps = 1 / (control_hz * timestep)
     horizon_s: float = 10.0  # episode time limit (truncation), s
@@ -532,6 +534,7 @@ def validate(c: NasraConfig) -> None:
 
     _check(c.cell.task in TASKS, "cell.task", f"unknown task '{c.cell.task}' (choose from {', '.join(TASKS)})")
     _check(c.cell.action_space in ACTION_SPACES, "cell.action_space", f"unknown '{c.cell.action_space}' (choose from {', '.join(ACTION_SPACES)})")
+    _check(c.cell.tool_tilt in TOOL_TILTS, "cell.tool_tilt", f"unknown '{c.cell.tool_tilt}' (choose from {', '.join(TOOL_TILTS)})")
     _check(c.cell.tool_speed > 0 and c.cell.tool_rate > 0, "cell.tool_speed", f"tool_speed and tool_rate must be > 0, got {c.cell.tool_speed}, {c.cell.tool_rate}")
     _check(c.cell.timestep > 0, "cell.timestep", f"must be > 0, got {c.cell.timestep}")
     _check(0.0 < c.cell.action_filter <= 1.0, "cell.action_filter", f"a weight in (0, 1], got {c.cell.action_filter}")

@@ -568,6 +568,30 @@ def test_a_constant_tool_action_moves_the_tool_straight_at_its_speed_and_a_joint
         assert off_x > 30.0 and turn > 5.0
 
 
+def test_a_level_tool_ignores_roll_and_pitch_turns_a_tilt_back_and_keeps_yaw():
+    """cell.tool_tilt=level: a constant roll action that tilts a free tool 10 degrees or more leaves a level one within a degree
+    of straight down; switched on under a tilted tool it turns it back; its yaw entry still turns the tool about the vertical."""
+    task = AssemblyTask(compose_config("sim", ["cell.action_filter=1.0", "noise=off", "perturbation=off", "cell.action_space=tool"]))
+    task.reset(seed=3)
+    tilt0 = np.degrees(task.tool_tilt())
+    roll = np.r_[0.1, 0.0, 0.0, 0.4, 0.0, 0.0, 0.0]
+    for _ in range(10):
+        task.step(task.command_from_action(roll))
+    tilted = np.degrees(task.tool_tilt())
+    assert tilted > tilt0 + 10.0
+    task.cfg.cell.tool_tilt = "level"
+    for _ in range(15):
+        task.step(task.command_from_action(roll))
+    assert np.degrees(task.tool_tilt()) < 1.0
+    x0 = task.data.site_xmat[task.ids.tcp].reshape(3, 3)[:, 0].copy()
+    for _ in range(10):
+        task.step(task.command_from_action(np.r_[0.0, 0.0, 0.0, 0.4, 0.4, 0.4, 0.0]))
+    x1 = task.data.site_xmat[task.ids.tcp].reshape(3, 3)[:, 0]
+    assert np.degrees(task.tool_tilt()) < 1.0 and np.degrees(np.arccos(np.clip(x0 @ x1, -1, 1))) > 10.0
+    with pytest.raises(ConfigError, match="cell.tool_tilt"):
+        compose_config("sim", ["cell.tool_tilt=upright"])
+
+
 def test_demonstrations_refuse_the_tool_action_space():
     from nasra.rl.demos import ActionSpaceExpert
 

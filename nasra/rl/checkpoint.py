@@ -26,9 +26,9 @@ def load(path: Path) -> dict[str, Any]:
 
 # task settings a policy records and an eval must repeat: checkpoint key -> (config group, field)
 TRAINED_WITH = {"action_filter": ("cell", "action_filter"), "response_s": ("gripper", "response_s"), "action_space": ("cell", "action_space"),
-                "tool_speed": ("cell", "tool_speed"), "tool_rate": ("cell", "tool_rate")}
+                "tool_speed": ("cell", "tool_speed"), "tool_rate": ("cell", "tool_rate"), "tool_tilt": ("cell", "tool_tilt")}
 # what a checkpoint without those keys was trained with (they were recorded from the first run that changed them)
-BEFORE_RECORDED = {"action_filter": 1.0, "response_s": 0.0, "action_space": "joint", "tool_speed": 0.5, "tool_rate": 2.0}
+BEFORE_RECORDED = {"action_filter": 1.0, "response_s": 0.0, "action_space": "joint", "tool_speed": 0.5, "tool_rate": 2.0, "tool_tilt": "free"}
 
 
 def trained_with(cfg) -> dict[str, Any]:

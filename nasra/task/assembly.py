@@ -26,6 +26,7 @@ from nasra.task.uncertainty import PushSchedule, randomize_part, trial_streams
 
 N_ARM = 6
 TOOL_DAMPING = 0.05  # cell.action_space=tool: damped-least-squares lambda of the Jacobian inverse (the reactive expert's)
+TOOL_LEVEL_GAIN = 10.0  # 1/s, cell.tool_tilt=level: the tool's turn rate back to straight down per radian of tilt (0.4 of it per 25 Hz step)
 START_KINDS = ("pick", "in_hand", "over_seat", "reverse")  # AssemblyTask.reset's start: the trial's own, or a training curriculum's
 OVER_SEAT_RADIUS = 0.06  # m: an over_seat start puts the held part's base within this of the seat axis (uniform on the disc)
 OVER_SEAT_HEIGHT = (0.045, 0.10)  # m above the seat: clear of the tallest seat feature (the 3.5 cm pin)
@@ -322,9 +323,14 @@ class AssemblyTask:
         """cell.action_space=tool: the six arm entries in [-1, 1] as the tool's twist in the world frame (linear times
         cell.tool_speed m/s, angular times cell.tool_rate rad/s) -> the joint velocities that make it (damped least
         squares), clipped to the speed limits. A constant action then moves the tool the same way anywhere in the
-        workspace, where a joint-velocity action's effect on the tool turns with the arm's configuration."""
+        workspace, where a joint-velocity action's effect on the tool turns with the arm's configuration. cell.tool_tilt=level
+        replaces the roll and pitch rates with a proportional turn back to straight down (TOOL_LEVEL_GAIN)."""
         c = self.cfg.cell
-        twist = np.concatenate([arm[:3] * c.tool_speed, arm[3:] * c.tool_rate])
+        turn = arm[3:] * c.tool_rate
+        if c.tool_tilt == "level":  # omega = k (z x down) turns the tool axis z toward straight down; yaw about world z as commanded
+            z = self.data.site_xmat[self.ids.tcp].reshape(3, 3)[:, 2]
+            turn = np.array([-TOOL_LEVEL_GAIN * z[1], TOOL_LEVEL_GAIN * z[0], turn[2]])
+        twist = np.concatenate([arm[:3] * c.tool_speed, turn])
         limit = self.servo.speed_limit
         return np.clip(dls(self._arm_jacobian(), twist, TOOL_DAMPING), -limit, limit)
 

@@ -8,6 +8,8 @@ action_space: joint    # joint: a policy's six arm entries are joint velocities 
                        # (linear, angular), turned into joint velocities by damped least squares on the arm Jacobian, as a UR's speedl
 tool_speed: 0.5        # tool: the linear entries' 1.0 before the policy's joint_speed_scale, m/s (0.25 m/s at the default 0.5)
 tool_rate: 2.0         # tool: the angular entries' 1.0 before joint_speed_scale, rad/s
+tool_tilt: free        # tool: free, the three angular entries turn the tool; level, the roll and pitch entries are unused and the tool is
+                       # turned back to straight down (the yaw entry kept): a held shaft carried tilted cannot enter its sleeve (session 48)
 tcp_floor: false       # true: a safety plane for policies' joint-velocity actions: their component that would take the TCP below the height where the open tips touch the table (gripper.MIN_TCP_Z) is projected out; false: the paper
 control_hz: 25.0       # policy rate, the paper's 25 Hz -> 20 physics steps per action
 horizon_s: 10.0        # episode time limit, s (truncation, not termination)
