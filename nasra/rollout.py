@@ -10,10 +10,29 @@ import mujoco
 from nasra.config import NasraConfig
 from nasra.control import make_controller
 from nasra.sim.cell import build_spec
-from nasra.task.assembly import AssemblyTask
+from nasra.task.assembly import START_KINDS, AssemblyTask
 from nasra.task.metrics import safety_index
 
 ALPHA_PHASES = ("approach", "transport", "insert", "release")  # AssemblyTask.phase() before success
+
+
+def split_start(args: list[str]) -> tuple[str, float, list[str]]:
+    """A probe script's leading `--start KIND [--depth D]` (a curriculum's start, AssemblyTask.reset) and the rest of its
+    arguments; ValueError names a bad one. Without them: the trial's own pick start."""
+    start, depth = "pick", 0.0
+    if args[:1] == ["--start"]:
+        if len(args) < 2 or args[1] not in START_KINDS:
+            raise ValueError(f"--start: one of {', '.join(START_KINDS)}")
+        start, args = args[1], args[2:]
+    if args[:1] == ["--depth"]:
+        try:
+            depth = float(args[1])
+        except (IndexError, ValueError):
+            depth = -1.0
+        if start != "reverse" or not 0.0 <= depth <= 2.0:
+            raise ValueError("--depth: a number in [0, 2] (past 1: the hand open), after --start reverse")
+        args = args[2:]
+    return start, depth, args
 
 
 def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[AssemblyTask, dict], None] | None = None,

@@ -20,8 +20,8 @@ import pandas as pd
 
 from nasra.cli import UserError, compose_config
 from nasra.control import make_controller
-from nasra.rollout import run_episode
-from nasra.task.assembly import START_KINDS, AssemblyTask, starts_held
+from nasra.rollout import run_episode, split_start
+from nasra.task.assembly import AssemblyTask, starts_held
 
 
 def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: float, closing: float = 0.0) -> dict:
@@ -51,20 +51,10 @@ def _bad_input(message: str) -> None:
 
 
 def main(n: int, overrides: list[str]) -> None:
-    start = "pick"
-    if overrides[:1] == ["--start"]:
-        if len(overrides) < 2 or overrides[1] not in START_KINDS:
-            _bad_input(f"--start: one of {', '.join(START_KINDS)}")
-        start, overrides = overrides[1], overrides[2:]
-    depth = 0.0
-    if overrides[:1] == ["--depth"]:
-        try:
-            depth = float(overrides[1])
-        except (IndexError, ValueError):
-            depth = -1.0
-        if start != "reverse" or not 0.0 <= depth <= 2.0:
-            _bad_input("--depth: a number in [0, 2] (past 1: the hand open), after --start reverse")
-        overrides = overrides[2:]
+    try:
+        start, depth, overrides = split_start(overrides)
+    except ValueError as e:
+        _bad_input(str(e))
     try:
         cfg = compose_config("eval", overrides)
         task, controller = AssemblyTask(cfg), make_controller(cfg)

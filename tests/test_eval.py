@@ -139,6 +139,19 @@ def test_multirun_over_controllers(tmp_path):
     assert len(list((tmp_path / "sweep").glob("*/trials.parquet"))) == 2
 
 
+def test_probe_scripts_read_a_start_and_its_depth_and_name_a_bad_one():
+    """nasra.rollout.split_start (seat_probe.py, alpha_trace.py): --start KIND [--depth D] in front of the overrides."""
+    from nasra.rollout import split_start
+
+    assert split_start(["controller=ppo"]) == ("pick", 0.0, ["controller=ppo"])
+    assert split_start(["--start", "reverse", "--depth", "1.15", "a=1"]) == ("reverse", 1.15, ["a=1"])
+    assert split_start(["--start", "over_seat", "a=1"]) == ("over_seat", 0.0, ["a=1"])
+    for bad, says in [(["--start", "home"], "--start"), (["--start", "reverse", "--depth", "2.5"], "--depth"),
+                      (["--start", "reverse", "--depth", "deep"], "--depth"), (["--start", "in_hand", "--depth", "0.5"], "--depth")]:  # fmt: skip
+        with pytest.raises(ValueError, match=says):
+            split_start(bad)
+
+
 def test_depth_profile_reads_each_depths_seated_counts_and_names_bad_input(tmp_path, capsys):
     """scripts/depth_profile.py: the seated counts of each <prefix>_<depth>.txt (seat_probe's last line), summed over the
     kinds per depth, and a figure; an unfinished probe file or no file at all is one line, exit 2, and no figure."""
