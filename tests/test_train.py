@@ -66,6 +66,24 @@ def test_a_policy_saved_before_the_settings_were_recorded_counts_as_the_papers_m
     assert (pd.read_parquet(tmp_path / "e2" / "trials.parquet")["steps"] == 10).all()
 
 
+def test_a_non_finite_loss_stops_the_run_before_it_reaches_the_weights_or_the_checkpoint(tmp_path, capsys, monkeypatch):
+    """Session 48's run G8L: one update's NaN made the actor NaN and the next periodic checkpoint saved it over the last good
+    one. Here every loss after the first checkpoint is NaN: the run stops in one line (exit 2) that names the frames, and the
+    checkpoint on disk is the finite one from before."""
+    from torchrl.objectives import ClipPPOLoss
+
+    forward, saved = ClipPPOLoss.forward, []
+    save = checkpoint.save
+    monkeypatch.setattr(checkpoint, "save", lambda state, path: (saved.append(state["frames"]), save(state, path))[1])
+    monkeypatch.setattr(ClipPPOLoss, "forward", lambda self, td: forward(self, td).set("loss_objective", torch.tensor(float("nan")) if saved else forward(self, td)["loss_objective"]))
+    with pytest.raises(SystemExit) as exc:
+        train(tmp_path, "nan", "controller.hparams.checkpoint_every_frames=512")
+    err = capsys.readouterr().err.strip().splitlines()[-1]  # after the progress bar
+    assert exc.value.code == 2 and "non-finite PPO loss" in err and "at 1024 frames" in err and "Traceback" not in err
+    state = checkpoint.load(tmp_path / "nan" / "checkpoints" / checkpoint.LAST)
+    assert saved == [512] and state["frames"] == 512 and all(torch.isfinite(v).all() for v in state["actor"].values())
+
+
 def test_resume_continues_frames_and_optimizer(tmp_path):
     run_dir = train(tmp_path, "r", "controller.hparams.total_frames=1024")
     first = checkpoint.load(run_dir / "checkpoints" / checkpoint.LAST)

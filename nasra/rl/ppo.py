@@ -74,9 +74,14 @@ class PPOLearner:
                     bc_nll, _ = demo_nll(self.actor, obs_d[pick], act_d[pick])
                     loss = loss + hp.bc_anchor * bc_nll
                     sums["bc_nll"] = sums.get("bc_nll", 0.0) + float(bc_nll.detach())
+                if not torch.isfinite(loss):  # stop before a step that would make the weights NaN (and the next checkpoint with them)
+                    terms = ", ".join(f"{k} {float(out[k].detach().mean()):.3g}" for k in ("loss_objective", "loss_critic", "loss_entropy") if k in out.keys())
+                    raise FloatingPointError(f"non-finite PPO loss ({terms})")
                 self.optim.zero_grad()
                 loss.backward()
                 grad_norm = torch.nn.utils.clip_grad_norm_(self.loss_fn.parameters(), hp.max_grad_norm)
+                if not torch.isfinite(grad_norm):
+                    raise FloatingPointError(f"non-finite PPO gradient (loss {float(loss.detach()):.3g})")
                 self.optim.step()
                 count += 1
                 for k in LOSS_STATS:

@@ -290,7 +290,12 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
                     share_frontier(curriculum, collector, env)  # before the next batch is collected
             t0 = time.perf_counter()
             torch.set_num_threads(hp.update_threads)  # the env threads wait for the update: its cores are free
-            metrics |= learner.update(data, critic_only=iteration < hp.critic_warmup_iters)
+            try:
+                metrics |= learner.update(data, critic_only=iteration < hp.critic_warmup_iters)
+            except FloatingPointError as e:  # the update stopped before its optimizer step: the weights in memory and on disk are finite
+                from nasra.cli import UserError
+
+                raise UserError(f"{e} in the update at {frames} frames: stopped; the last checkpoint in {ckpt_dir} is as it was (resume from it, e.g. with a lower controller.hparams.lr)") from e
             torch.set_num_threads(1)
             follow_log_std_schedule(actor, hp, frames)
             if (log_std := mean_log_std(actor)) is not None:  # learned or scheduled: how widely the policy explores
