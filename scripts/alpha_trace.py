@@ -72,7 +72,7 @@ def plot(path: str, rec: dict, tr: dict[str, list], what: str) -> None:
     for ax in axes:
         ax.legend(fontsize=8, loc="upper right")
     outcome = "seated" if rec["success"] else f"not seated ({rec['failure_reason']})"
-    title = "\n".join(textwrap.wrap(what, 150))  # the overrides can be long (a parts list)
+    title = "\n".join(textwrap.wrap(what, 120))  # the overrides can be long (a parts list)
     fig.suptitle(f"{title}\nseed {rec['seed']}, {rec['part']}, {outcome}; green: part held ({int(held.sum())} of {len(t)} steps)", fontsize=9)
     fig.savefig(path, dpi=130)
     plt.close(fig)
