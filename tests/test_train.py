@@ -82,6 +82,7 @@ def test_a_non_finite_loss_stops_the_run_before_it_reaches_the_weights_or_the_ch
     assert exc.value.code == 2 and "non-finite PPO loss" in err and "at 1024 frames" in err and "Traceback" not in err
     state = checkpoint.load(tmp_path / "nan" / "checkpoints" / checkpoint.LAST)
     assert saved == [512] and state["frames"] == 512 and all(torch.isfinite(v).all() for v in state["actor"].values())
+    assert mlflow.active_run() is None and mlflow.get_run(state["mlflow_run_id"]).info.status == "FAILED"
 
 
 def test_resume_continues_frames_and_optimizer(tmp_path):

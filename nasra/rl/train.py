@@ -295,6 +295,7 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
             except FloatingPointError as e:  # the update stopped before its optimizer step: the weights in memory and on disk are finite
                 from nasra.cli import UserError
 
+                mlflow.end_run(status="FAILED")  # the store says so (and a caller in this process can start the next run)
                 raise UserError(f"{e} in the update at {frames} frames: stopped; the last checkpoint in {ckpt_dir} is as it was (resume from it, e.g. with a lower controller.hparams.lr)") from e
             torch.set_num_threads(1)
             follow_log_std_schedule(actor, hp, frames)
