@@ -75,7 +75,12 @@ def test_a_non_finite_loss_stops_the_run_before_it_reaches_the_weights_or_the_ch
     forward, saved = ClipPPOLoss.forward, []
     save = checkpoint.save
     monkeypatch.setattr(checkpoint, "save", lambda state, path: (saved.append(state["frames"]), save(state, path))[1])
-    monkeypatch.setattr(ClipPPOLoss, "forward", lambda self, td: forward(self, td).set("loss_objective", torch.tensor(float("nan")) if saved else forward(self, td)["loss_objective"]))
+
+    def nan_after_the_first_checkpoint(self, td):
+        out = forward(self, td)
+        return out.set("loss_objective", out["loss_objective"] * float("nan")) if saved else out
+
+    monkeypatch.setattr(ClipPPOLoss, "forward", nan_after_the_first_checkpoint)
     with pytest.raises(SystemExit) as exc:
         train(tmp_path, "nan", "controller.hparams.checkpoint_every_frames=512")
     err = capsys.readouterr().err.strip().splitlines()[-1]  # after the progress bar

@@ -328,7 +328,7 @@ class AssemblyTask:
         c = self.cfg.cell
         turn = arm[3:] * c.tool_rate
         if c.tool_tilt == "level":  # omega = k (z x down) turns the tool axis z toward straight down; yaw about world z as commanded
-            z = self.data.site_xmat[self.ids.tcp].reshape(3, 3)[:, 2]
+            z = self.data.site_xmat[self.ids.tcp][2::3]  # the tool axis: the row-major rotation's third column (a view)
             turn = np.array([-TOOL_LEVEL_GAIN * z[1], TOOL_LEVEL_GAIN * z[0], turn[2]])
         twist = np.concatenate([arm[:3] * c.tool_speed, turn])
         limit = self.servo.speed_limit
