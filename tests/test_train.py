@@ -17,7 +17,7 @@ from nasra.cli import main
 from nasra.rl import checkpoint
 from nasra.rl.models import log_std_parameter, make_actor, set_gripper_log_std, set_initial_alpha
 from nasra.rl.ppo import LR_BOUNDS, adapted_lr
-from nasra.rl.train import batch_metrics
+from nasra.rl.train import NONFINITE_BATCH, batch_metrics, non_finite_entries
 
 # collector=local: no worker processes to start for each run (seconds each). The tests of the workers themselves, here and in
 # test_scaleout.py, run the default collector=processes (WORKERS).
@@ -85,9 +85,20 @@ def test_a_non_finite_loss_stops_the_run_before_it_reaches_the_weights_or_the_ch
         train(tmp_path, "nan", "controller.hparams.checkpoint_every_frames=512")
     err = capsys.readouterr().err.strip().splitlines()[-1]  # after the progress bar
     assert exc.value.code == 2 and "non-finite PPO loss" in err and "at 1024 frames" in err and "Traceback" not in err
+    assert "the batch is finite" in err  # the NaN came from the loss here, not from the env
+    batch = torch.load(tmp_path / "nan" / NONFINITE_BATCH, weights_only=True)  # the smoke run's 512-frame batch, kept
+    assert batch["next"]["reward"].numel() == 512 and torch.isfinite(batch["observation"]).all()
     state = checkpoint.load(tmp_path / "nan" / "checkpoints" / checkpoint.LAST)
     assert saved == [512] and state["frames"] == 512 and all(torch.isfinite(v).all() for v in state["actor"].values())
     assert mlflow.active_run() is None and mlflow.get_run(state["mlflow_run_id"]).info.status == "FAILED"
+
+
+def test_the_non_finite_report_names_the_entries_and_counts_frames():
+    data = TensorDict({"observation": torch.zeros(2, 3, 4), "next": {"reward": torch.zeros(2, 3, 1)}, "step": torch.zeros(2, 3, dtype=torch.long)}, [2, 3])
+    assert non_finite_entries(data) == "the batch is finite"
+    data["observation"][0, 1, 2] = float("nan")
+    data["next", "reward"][1, :, 0] = float("inf")
+    assert non_finite_entries(data) == "non-finite batch entries: observation in 1 frames, next/reward in 3 frames"
 
 
 def test_resume_continues_frames_and_optimizer(tmp_path):

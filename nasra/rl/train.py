@@ -32,6 +32,7 @@ from nasra.task.assembly import START_KINDS, action_dim, obs_layout
 
 DONE_MARKER = "finished"
 SNAPSHOTS = "policies"  # run_dir/policies/policy_<frames>.pt at every deterministic evaluation
+NONFINITE_BATCH = "nonfinite_batch.pt"  # the batch whose update was not finite (a dict of tensors), kept to find the cause
 
 
 def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
@@ -296,7 +297,9 @@ def main(cfg: NasraConfig, run_dir: Path) -> int:
                 from nasra.cli import UserError
 
                 mlflow.end_run(status="FAILED")  # the store says so (and a caller in this process can start the next run)
-                raise UserError(f"{e} in the update at {frames} frames: stopped; the last checkpoint in {ckpt_dir} is as it was (resume from it, e.g. with a lower controller.hparams.lr)") from e
+                torch.save(data.cpu().to_dict(), run_dir / NONFINITE_BATCH)  # the batch, to find the cause
+                raise UserError(f"{e} in the update at {frames} frames ({non_finite_entries(data)}; saved as {run_dir / NONFINITE_BATCH}): stopped; "
+                                f"the last checkpoint in {ckpt_dir} is as it was (resume from it, e.g. with a lower controller.hparams.lr)") from e  # fmt: skip
             torch.set_num_threads(1)
             follow_log_std_schedule(actor, hp, frames)
             if (log_std := mean_log_std(actor)) is not None:  # learned or scheduled: how widely the policy explores
@@ -346,6 +349,14 @@ def follow_log_std_schedule(actor, hp: PPOConfig | SACConfig, frames: int) -> No
         start, end = hp.log_std_decay_frames
         share = min(max((frames - start) / (end - start), 0.0), 1.0)
         fix_log_std(actor, hp.init_log_std + share * (hp.log_std_final - hp.init_log_std))
+
+
+def non_finite_entries(data: TensorDict) -> str:
+    """Which float entries of a batch hold NaN or inf, and in how many frames: a bad observation or reward from the env,
+    or a finite batch (then the loss itself overflowed)."""
+    bad = [f"{'/'.join(k) if isinstance(k, tuple) else k} in {int((~torch.isfinite(v)).reshape(*data.batch_size, -1).any(-1).sum())} frames"
+           for k, v in data.items(include_nested=True, leaves_only=True) if v.is_floating_point() and not torch.isfinite(v).all()]  # fmt: skip
+    return "non-finite batch entries: " + ", ".join(bad) if bad else "the batch is finite"
 
 
 def batch_metrics(data: TensorDict) -> dict[str, float]:
