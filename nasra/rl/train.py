@@ -25,6 +25,7 @@ from nasra.perception import latent_shape
 from nasra.rl import checkpoint
 from nasra.rl.curriculum import ReverseCurriculum, share_frontier
 from nasra.rl.models import fix_log_std, make_actor, mean_log_std, set_gripper_log_std, set_initial_alpha
+from nasra.rl.normalization import Float64VecNorm
 from nasra.rl.ppo import PPOLearner
 from nasra.rl.sac import SACLearner
 from nasra.steal import StealMeter
@@ -50,13 +51,13 @@ def make_env(cfg: NasraConfig, hp: TrainConfig, seed: int) -> TransformedEnv:
 def observation_norm(cfg: NasraConfig, hp: TrainConfig) -> VecNormV2 | ObservationNorm:
     """Running statistics (VecNormV2; init=bc freezes them on the demonstrations), or, for a start from a
     trained policy (init_policy), a fixed ObservationNorm with that policy's loc and scale: exactly what it was
-    trained and is evaluated with (nasra.rl.policy). VecNormV2's float32 moments cannot carry another run's
-    loc and scale: var = m2 - m1^2 cancels where the mean is large against the spread (up to 0.16 % scale error
-    seen, reports/README.md session 23). Built from the file each time, so a resume and Ray's remote envs agree."""
+    trained and is evaluated with (nasra.rl.policy); built from the file each time, so a resume and Ray's remote
+    envs agree. The running moments are float64 (nasra.rl.normalization: in float32, var = m2 - m1^2 cancels where the
+    mean is large against the spread, and turned NaN in session 49)."""
     if hp.init != "scratch" and hp.init_policy:
         state = init_policy_state(cfg, hp)
         return ObservationNorm(loc=state["obs_loc"], scale=state["obs_scale"], in_keys=["observation"], standard_normal=True)
-    return VecNormV2(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True)
+    return Float64VecNorm(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True)
 
 
 def batched_env(cfg: NasraConfig, num_envs: int, threads: int, workers: int, seed: int, joint_speed_scale: float = 1.0,
@@ -98,8 +99,8 @@ def norm_state(env: TransformedEnv) -> dict:
 def obs_loc_scale(env: TransformedEnv) -> tuple[torch.Tensor, torch.Tensor]:
     """The env's observation normalization, (observation - loc) / scale, as the policy file stores it."""
     t = env.transform[-1]
-    if isinstance(t, VecNormV2):
-        return t.loc["observation"], t.scale["observation"]
+    if isinstance(t, VecNormV2):  # float64 moments; the policy file keeps float32, as the observations are
+        return t.loc["observation"].float(), t.scale["observation"].float()
     return t.loc, t.scale
 
 
@@ -354,8 +355,10 @@ def follow_log_std_schedule(actor, hp: PPOConfig | SACConfig, frames: int) -> No
 def non_finite_entries(data: TensorDict) -> str:
     """Which float entries of a batch hold NaN or inf, and in how many frames: a bad observation or reward from the env,
     or a finite batch (then the loss itself overflowed)."""
-    bad = [f"{'/'.join(k) if isinstance(k, tuple) else k} in {int((~torch.isfinite(v)).reshape(*data.batch_size, -1).any(-1).sum())} frames"
-           for k, v in data.items(include_nested=True, leaves_only=True) if v.is_floating_point() and not torch.isfinite(v).all()]  # fmt: skip
+    bad = []
+    for k, v in data.items(include_nested=True, leaves_only=True):
+        if isinstance(v, torch.Tensor) and v.is_floating_point() and not (ok := torch.isfinite(v)).all():
+            bad.append(f"{'/'.join(k) if isinstance(k, tuple) else k} in {int((~ok).reshape(*data.batch_size, -1).any(-1).sum())} frames")
     return "non-finite batch entries: " + ", ".join(bad) if bad else "the batch is finite"
 
 
