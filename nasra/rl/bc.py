@@ -26,10 +26,10 @@ def set_obs_stats(vecnorm: VecNormV2, obs: np.ndarray) -> None:
 def set_norm(vecnorm: VecNormV2, mean: torch.Tensor, var: torch.Tensor, count: int) -> None:
     """Set VecNormV2's observation moments so that it normalizes with this mean and variance, then freeze it.
     VecNormV2 keeps bias-corrected running moments (loc = m1 / c, var = (m2 - m1^2) / c with c = 1 - decay^count),
-    so the moments are set from the target values. They are float32, so where the mean is large against the
-    spread the variance read back is off by rounding (up to 0.16 % in scale): harmless here, as the clone and the
-    run read their normalization back from the VecNorm, but not a way to carry another run's (init_policy uses a
-    fixed ObservationNorm, nasra.rl.train.observation_norm)."""
+    so the moments are set from the target values. The training env's are float64 (nasra.rl.normalization); in
+    float32, before session 49, the variance read back was off by rounding where the mean is large against the spread
+    (up to 0.16 % in scale). init_policy carries another run's normalization as a fixed ObservationNorm
+    (nasra.rl.train.observation_norm)."""
     c = 1.0 - vecnorm.decay**count
     m1 = mean.double() * c
     vecnorm._loc["observation"].copy_(m1)
