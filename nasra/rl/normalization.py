@@ -6,7 +6,7 @@ sqrt(m2 - m1^2). Where an entry's mean is large against its spread, float32 cann
   below half a unit in the last place (1.2e-7 at |x| ~ 2), so the moments stop following the data;
 - m2 - m1^2 then comes out wrong, and negative at times; sqrt makes it NaN, and the whole batch of
   observations of that step is NaN.
-Session 49 saw this in run G8L: with cell.tool_tilt=level the last wrist joint sits at -pi/2 with a
+Session 49 saw this in run G8L2 (and, most likely, G8L in session 48): with cell.tool_tilt=level the last wrist joint sits at -pi/2 with a
 0.004 rad spread. Every 16 observations of one collector worker were NaN at the same step, which made the
 actions NaN, then the physics and the PPO loss.
 
