@@ -22,8 +22,9 @@ def normalized_run(mean: float, spread: float, steps: int, vn: Float64VecNorm) -
 
 
 def test_a_joint_held_near_minus_half_pi_normalizes_finite_and_to_unit_spread():
-    """G8L's wrist: -pi/2 with a 1 mrad spread. TorchRL's VecNormV2 (float32 moments) makes 55 % of these steps NaN
-    (sqrt of a negative m2 - m1^2) and its scale wanders 1.1-2.2 mrad; the float64 moments keep 1.0 mrad."""
+    """G8L's wrist: -pi/2 with a 1 mrad spread. In a 40 000-update replay of this setup with float32 moments (session 49's
+    side script, not this test), TorchRL's VecNormV2 made 55 % of the steps NaN (sqrt of a negative m2 - m1^2) and its
+    scale wandered 1.1-2.2 mrad; the float64 moments keep 1.0 mrad."""
     vn = Float64VecNorm(in_keys=["observation"], decay=0.99999, reduce_batch_dims=True)
     out = normalized_run(-math.pi / 2, 1e-3, 3000, vn)
     assert out.dtype == torch.float32 and torch.isfinite(out).all()  # the batches stay float32
