@@ -7,6 +7,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -186,6 +187,13 @@ def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> tuple[
                     for fut in pending:
                         fut.cancel()
                     raise
+    except BrokenProcessPool:  # a worker killed from outside (or by the OOM killer): the finished trials are on disk
+        from nasra.cli import UserError
+
+        raise UserError(
+            f"an eval worker process died (killed from outside, or out of memory) after {len(rows)} of {cfg.eval.trials} trials; "
+            f"those are kept in {path}: rerun the same command to resume"
+        ) from None
     finally:
         bar.close()
     return pd.DataFrame(rows, columns=COLUMNS).sort_values("trial").reset_index(drop=True), controller

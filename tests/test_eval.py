@@ -1,5 +1,10 @@
 """nasra eval: records, resume, determinism across worker counts, statistics, MLflow contents."""
 
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -46,6 +51,44 @@ def test_resume_after_interruption_loses_and_duplicates_nothing(tmp_path):
     resumed = run_eval(tmp_path, "cut", "controller=random", "eval.trials=5", "eval.workers=2")
     assert list(resumed["trial"]) == [0, 1, 2, 3, 4]
     pd.testing.assert_frame_equal(resumed.reset_index(drop=True), full.reset_index(drop=True))
+
+
+def _spawned_workers(parent: int) -> list[int]:
+    """The multiprocessing spawn workers among parent's children (not its resource tracker)."""
+    pids = []
+    for d in Path("/proc").iterdir():
+        try:
+            ppid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ")
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == parent and b"spawn_main" in cmd:
+            pids.append(int(d.name))
+    return pids
+
+
+def test_a_worker_killed_from_outside_ends_in_one_line_and_keeps_the_finished_trials(tmp_path):
+    run_dir, store = tmp_path / "killed", f"sqlite:///{tmp_path / 'mlflow.db'}"
+    args = [sys.executable, "-m", "nasra.cli", "eval", f"hydra.run.dir={run_dir}", f"logger.tracking_uri={store}", *SHORT]
+    args += ["controller=random", "eval.trials=400", "eval.workers=2"]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not (run_dir / TRIALS_FILE).exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    workers = _spawned_workers(proc.pid)
+    assert workers, "the eval finished or failed before a worker could be killed"
+    os.kill(workers[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2
+    assert "Traceback" not in err and "worker process died" in err.strip().splitlines()[-1]
+    kept = pd.read_parquet(run_dir / TRIALS_FILE)
+    assert 1 <= len(kept) < 400 and f"after {len(kept)} of 400 trials" in err
+    # the rerun resumes (up to two trials past the last kept one, to keep the test short): the kept trials stay
+    # as they were and the missing ones are run
+    n = int(kept["trial"].max()) + 2
+    resumed = run_eval(tmp_path, "killed", "controller=random", f"eval.trials={n}", "eval.workers=2")
+    assert list(resumed["trial"]) == list(range(n))
+    pd.testing.assert_frame_equal(resumed[resumed["trial"].isin(kept["trial"])].reset_index(drop=True), kept.sort_values("trial").reset_index(drop=True))
 
 
 def test_resume_refuses_another_evals_table(tmp_path, capsys):
