@@ -183,17 +183,19 @@ def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> tuple[
                         finished, pending = wait(pending, return_when=FIRST_COMPLETED)
                         for fut in finished:
                             collect(fut.result())
+                except BrokenProcessPool:  # a worker killed from outside (or by the OOM killer); the finished trials are
+                    # on disk. The pool fails the pending futures itself: cancelling them too races its manager thread,
+                    # which then dies on InvalidStateError and can hang the shutdown (CPython gh-107219)
+                    from nasra.cli import UserError
+
+                    raise UserError(
+                        f"an eval worker process died (killed from outside, or out of memory) after {len(rows)} of "
+                        f"{cfg.eval.trials} trials; those are kept in {path}: rerun the same command to resume"
+                    ) from None
                 except BaseException:
                     for fut in pending:
                         fut.cancel()
                     raise
-    except BrokenProcessPool:  # a worker killed from outside (or by the OOM killer): the finished trials are on disk
-        from nasra.cli import UserError
-
-        raise UserError(
-            f"an eval worker process died (killed from outside, or out of memory) after {len(rows)} of {cfg.eval.trials} trials; "
-            f"those are kept in {path}: rerun the same command to resume"
-        ) from None
     finally:
         bar.close()
     return pd.DataFrame(rows, columns=COLUMNS).sort_values("trial").reset_index(drop=True), controller

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import psutil
 import pytest
 from scipy import stats as sps
 
@@ -55,16 +56,7 @@ def test_resume_after_interruption_loses_and_duplicates_nothing(tmp_path):
 
 def _spawned_workers(parent: int) -> list[int]:
     """The multiprocessing spawn workers among parent's children (not its resource tracker)."""
-    pids = []
-    for d in Path("/proc").iterdir():
-        try:
-            ppid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ")
-        except (OSError, ValueError, IndexError):
-            continue
-        if ppid == parent and b"spawn_main" in cmd:
-            pids.append(int(d.name))
-    return pids
+    return [c.pid for c in psutil.Process(parent).children() if "spawn_main" in " ".join(c.cmdline())]
 
 
 def test_a_worker_killed_from_outside_ends_in_one_line_and_keeps_the_finished_trials(tmp_path):
@@ -72,13 +64,16 @@ def test_a_worker_killed_from_outside_ends_in_one_line_and_keeps_the_finished_tr
     args = [sys.executable, "-m", "nasra.cli", "eval", f"hydra.run.dir={run_dir}", f"logger.tracking_uri={store}", *SHORT]
     args += ["controller=random", "eval.trials=400", "eval.workers=2"]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while not (run_dir / TRIALS_FILE).exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    workers = _spawned_workers(proc.pid)
-    assert workers, "the eval finished or failed before a worker could be killed"
-    os.kill(workers[0], signal.SIGKILL)
-    _, err = proc.communicate(timeout=120)
+    try:  # the eval is killed whatever check fails
+        deadline = time.monotonic() + 120
+        while not (run_dir / TRIALS_FILE).exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        workers = _spawned_workers(proc.pid)
+        assert workers, "the eval finished or failed before a worker could be killed"
+        os.kill(workers[0], signal.SIGKILL)
+        _, err = proc.communicate(timeout=120)  # a pool that hangs on its dead worker fails here
+    finally:
+        proc.kill()
     assert proc.returncode == 2
     assert "Traceback" not in err and "worker process died" in err.strip().splitlines()[-1]
     kept = pd.read_parquet(run_dir / TRIALS_FILE)
