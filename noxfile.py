@@ -9,7 +9,7 @@ nox.options.sessions = ["tests", "lint", "typing"]
 
 @nox.session
 def tests(session: nox.Session) -> None:
-    session.run("python", "-m", "pytest", *session.posargs)
+    session.run("python", "-m", "pytest", "-n", "auto", "--dist", "loadfile", *session.posargs)  # the README's command
 
 
 @nox.session
