@@ -18,6 +18,7 @@ COUPLINGS = ("paper", "decoupled")
 TASKS = ("assemble", "reach")
 ACTION_SPACES = ("joint", "tool")
 TOOL_TILTS = ("free", "level")
+SEAT_LAYOUTS = ("fixed", "shuffle")
 UNHELD_SEAT = ("current", "at_release", "no_gain")
 GRASP_TERMS = ("first_stage", "both_stages")
 FAILURES = ("end", "absorbing")
@@ -61,6 +62,7 @@ class CellConfig:
     seat_offsets: dict[str, list[float]] = field(
         default_factory=lambda: {"pin": [-0.075, -0.075], "bore": [0.075, -0.075], "boss": [-0.075, 0.075], "cradle": [0.075, 0.075]}
     )
+    seat_layout: str = "fixed"  # fixed: each seat at its seat_offsets corner; shuffle: the four seats dealt to those corners in a random order per trial (nasra.sim.cell.shuffled_seats), so the target in the observation moves
     seat_clearance: float = 0.003  # radial clearance of every seat, m
     seat_nominal: dict[str, dict[str, float]] = field(
         default_factory=lambda: {
@@ -535,6 +537,7 @@ def validate(c: NasraConfig) -> None:
     _check(c.cell.task in TASKS, "cell.task", f"unknown task '{c.cell.task}' (choose from {', '.join(TASKS)})")
     _check(c.cell.action_space in ACTION_SPACES, "cell.action_space", f"unknown '{c.cell.action_space}' (choose from {', '.join(ACTION_SPACES)})")
     _check(c.cell.tool_tilt in TOOL_TILTS, "cell.tool_tilt", f"unknown '{c.cell.tool_tilt}' (choose from {', '.join(TOOL_TILTS)})")
+    _check(c.cell.seat_layout in SEAT_LAYOUTS, "cell.seat_layout", f"unknown '{c.cell.seat_layout}' (choose from {', '.join(SEAT_LAYOUTS)})")
     _check(c.cell.tool_speed > 0 and c.cell.tool_rate > 0, "cell.tool_speed", f"tool_speed and tool_rate must be > 0, got {c.cell.tool_speed}, {c.cell.tool_rate}")
     _check(c.cell.timestep > 0, "cell.timestep", f"must be > 0, got {c.cell.timestep}")
     _check(0.0 < c.cell.action_filter <= 1.0, "cell.action_filter", f"a weight in (0, 1], got {c.cell.action_filter}")

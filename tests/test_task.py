@@ -1,6 +1,8 @@
 """The MDP: Gymnasium API, Eq. 1, info contents, action bounds."""
 
 import dataclasses
+import subprocess
+import sys
 
 import gymnasium as gym
 import mujoco
@@ -672,3 +674,36 @@ def test_grasp_precision_and_approach_stiffness_charge_a_hand_above_the_part_and
     task.reset(0, start="in_hand")
     _, r, *_, info = task.step(task.command_from_action(np.r_[np.zeros(6), 1.0]))
     assert info["held"] and info["reward_grasp_precision"] == 0.0 and info["reward_approach_stiffness"] == 0.0
+
+
+def test_a_shuffled_layout_moves_each_seat_with_its_target_and_keeps_the_rest_of_the_trial():
+    """cell.seat_layout=shuffle: per trial the four seats are dealt to the four corners of cell.seat_offsets (a permutation),
+    the seat's geometry is built where its target is (site, geoms and the observed target_pos agree), over a dozen trials
+    a part's seat lands on more than one corner, and the trial's part and poses are those of the fixed layout."""
+    fixed = AssemblyTask(compose_config("sim", ["noise_enabled=false"]))
+    shuffled = AssemblyTask(compose_config("sim", ["noise_enabled=false", "cell.seat_layout=shuffle"]))
+    corners = {tuple(v) for v in fixed.cfg.cell.seat_offsets.values()}
+    fixture_xy = np.asarray(fixed.cfg.cell.fixture_pos)
+    target = shuffled.layout.slices()["target_pos"]
+    moved = 0
+    for seed in range(12):
+        obs_fixed, _ = fixed.reset(seed)
+        obs, _ = shuffled.reset(seed)
+        assert shuffled.cell.part == fixed.cell.part
+        np.testing.assert_allclose(shuffled.data.qpos, fixed.data.qpos)
+        m, d = shuffled.model, shuffled.data
+        dealt, fixture = set(), m.body(names.FIXTURE).id
+        for seat in ("pin", "bore", "boss", "cradle"):
+            site = d.site_xpos[m.site(names.seat_site(seat)).id]
+            dealt.add(tuple(np.round(site[:2] - fixture_xy, 6)))
+            near = [g for g in range(m.ngeom) if fixture in (m.geom_bodyid[g], m.body_parentid[m.geom_bodyid[g]])
+                    and np.linalg.norm(d.geom_xpos[g][:2] - site[:2]) < 0.06]  # a pin or boss, or a ring's segments
+            assert near, f"seed {seed}: no {seat} geometry near its site"
+            np.testing.assert_allclose(d.geom_xpos[near, :2].mean(axis=0), site[:2], atol=1e-9)  # centred on it
+        assert dealt == corners  # each corner holds one seat
+        np.testing.assert_allclose(obs[target], shuffled.cell.seat_pos)
+        np.testing.assert_allclose(obs_fixed[target], fixed.cell.seat_pos)
+        moved += not np.allclose(shuffled.cell.seat_pos, fixed.cell.seat_pos)
+    assert 3 <= moved <= 12  # about three in four trials put the part's seat at another corner
+    code = subprocess.run([sys.executable, "-m", "nasra.cli", "sim", "cell.seat_layout=random"], capture_output=True, text=True, timeout=120)
+    assert code.returncode == 2 and code.stderr.strip().startswith("nasra sim: error: cell.seat_layout")

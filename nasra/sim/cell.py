@@ -3,7 +3,7 @@ overhead RGB-D camera and a side camera, all composed with MjSpec from config.""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -25,6 +25,13 @@ class BuiltCell:
 def seat_position(cell: CellConfig, seat: str) -> np.ndarray:
     offset = np.asarray(cell.seat_offsets[seat], dtype=float)
     return np.array([cell.fixture_pos[0] + offset[0], cell.fixture_pos[1] + offset[1], cell.fixture_height])
+
+
+def shuffled_seats(cell: CellConfig, rng: np.random.Generator) -> CellConfig:
+    """cell.seat_layout=shuffle: `cell` with its seats dealt to the corners of cell.seat_offsets in an order drawn from rng."""
+    seats = list(cell.seat_offsets)
+    corners = [cell.seat_offsets[seats[i]] for i in rng.permutation(len(seats))]
+    return replace(cell, seat_offsets=dict(zip(seats, corners, strict=True)))
 
 
 def build_spec(cell: CellConfig, robot: RobotConfig, grip: GripperConfig, part: PartConfig) -> tuple[mujoco.MjSpec, parts.PartGeometry]:

@@ -17,7 +17,7 @@ from nasra.config import REVERSE_ENDS, NasraConfig
 from nasra.control.hybrid import ArmServo, Command
 from nasra.control.ik import ArmKinematics, dls, tool_down, tool_yaw
 from nasra.perception import latent_shape, make_perception
-from nasra.sim.cell import BuiltCell, build_cell
+from nasra.sim.cell import BuiltCell, build_cell, shuffled_seats
 from nasra.sim.gripper import MIN_TCP_Z, GripperDrive, grasp_tcp_z
 from nasra.sim.substeps import OpenLoopSubsteps
 from nasra.task import rewards
@@ -145,7 +145,8 @@ class AssemblyTask:
         scene, self.noise_rng, push_rng = trial_streams(seed)
         part = cfg.objects.parts[scene.integers(len(cfg.objects.parts))]
         part = randomize_part(cfg, part, scene)
-        self.cell = build_cell(cfg.cell, cfg.robot, cfg.gripper, part)
+        layout = shuffled_seats(cfg.cell, np.random.default_rng([seed, 0x1A70])) if cfg.cell.seat_layout == "shuffle" else cfg.cell
+        self.cell = build_cell(layout, cfg.robot, cfg.gripper, part)  # its own stream: the trial's part and poses as with fixed seats
         m = self.model = self.cell.model
         d = self.data = mujoco.MjData(m)
         self.kin = mujoco.MjData(m)  # scratch data: the controller's own kinematics of measured q

@@ -15,6 +15,9 @@ control_hz: 25.0       # policy rate, the paper's 25 Hz -> 20 physics steps per 
 horizon_s: 10.0        # episode time limit, s (truncation, not termination)
 impratio: 5.0          # elliptic-cone friction impedance ratio: keeps grasps from creeping
 integrator: implicit   # implicitfast drops the Coriolis derivatives: a held part spins up and diverges (measured)
+seat_layout: fixed     # fixed: each seat at its corner of the fixture (cell.seat_offsets); shuffle: the four seats dealt to the four corners
+                       # in a random order per trial seed, the rest of the trial unchanged: a policy trained on the fixed layout
+                       # seats 0 of 75 gears with the gear's seat at another corner (reports/README.md, session 53)
 seat_clearance: 0.003  # radial clearance of each fixture seat, m
 lateral_tol: 0.005     # success: part base within this of the seat axis, m
 depth_tol: 0.006       # success: part base within this of the seat height, m
