@@ -15,6 +15,8 @@ import nasra  # noqa: F401  (registers nasra/Assembly-v0)
 from nasra import names
 from nasra.cli import compose_config
 from nasra.config import ConfigError, RewardConfig, train_hparams
+from nasra.control import make_controller
+from nasra.rollout import run_episode
 from nasra.sim.gripper import MIN_TCP_Z
 from nasra.task import rewards
 from nasra.task.assembly import AssemblyTask, starts_held
@@ -679,7 +681,8 @@ def test_grasp_precision_and_approach_stiffness_charge_a_hand_above_the_part_and
 def test_a_shuffled_layout_moves_each_seat_with_its_target_and_keeps_the_rest_of_the_trial():
     """cell.seat_layout=shuffle: per trial the four seats are dealt to the four corners of cell.seat_offsets (a permutation),
     the seat's geometry is built where its target is (site, geoms and the observed target_pos agree), over a dozen trials
-    a part's seat lands on more than one corner, and the trial's part and poses are those of the fixed layout."""
+    a part's seat lands on more than one corner, the trial's part and poses are those of the fixed layout, and PID-Rigid,
+    which servos to the observed target, seats parts whose seats moved."""
     fixed = AssemblyTask(compose_config("sim", ["noise_enabled=false"]))
     shuffled = AssemblyTask(compose_config("sim", ["noise_enabled=false", "cell.seat_layout=shuffle"]))
     corners = {tuple(v) for v in fixed.cfg.cell.seat_offsets.values()}
@@ -705,5 +708,11 @@ def test_a_shuffled_layout_moves_each_seat_with_its_target_and_keeps_the_rest_of
         np.testing.assert_allclose(obs_fixed[target], fixed.cell.seat_pos)
         moved += not np.allclose(shuffled.cell.seat_pos, fixed.cell.seat_pos)
     assert 3 <= moved <= 12  # about three in four trials put the part's seat at another corner
+    pid_cfg = compose_config("sim", ["noise_enabled=false", "cell.seat_layout=shuffle", "controller=pid_rigid"])
+    pid_task, pid = AssemblyTask(pid_cfg), make_controller(pid_cfg)
+    for seed in (0, 1, 3):  # a housing, a gear and a shaft, each seat moved: PID-Rigid seats them where the target says
+        fixed.reset(seed)
+        assert run_episode(pid_task, pid, seed)["success"]
+        assert not np.allclose(pid_task.cell.seat_pos, fixed.cell.seat_pos)
     code = subprocess.run([sys.executable, "-m", "nasra.cli", "sim", "cell.seat_layout=random"], capture_output=True, text=True, timeout=120)
     assert code.returncode == 2 and code.stderr.strip().startswith("nasra sim: error: cell.seat_layout")
