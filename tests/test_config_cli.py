@@ -27,6 +27,7 @@ def run_cli(capsys, *argv: str) -> tuple[int, str]:
         ("gripper.alpha_max=1.5", "gripper.alpha_max"),
         ("gripper.alpha_min=-0.1", "gripper.alpha_min"),
         ("gripper.coupling=loose", "gripper.coupling"),
+        ("cell.seat_layout=random", "cell.seat_layout"),
         ("objects.parts.0.kind=cube", "kind"),
         ("controller=nope", "controller/nope"),
         ("eval.trials=0", "eval.trials"),

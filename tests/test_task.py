@@ -1,8 +1,6 @@
 """The MDP: Gymnasium API, Eq. 1, info contents, action bounds."""
 
 import dataclasses
-import subprocess
-import sys
 
 import gymnasium as gym
 import mujoco
@@ -18,6 +16,7 @@ from nasra.config import ConfigError, RewardConfig, train_hparams
 from nasra.control import make_controller
 from nasra.rollout import run_episode
 from nasra.sim.gripper import MIN_TCP_Z
+from nasra.sim.parts import SEATS
 from nasra.task import rewards
 from nasra.task.assembly import AssemblyTask, starts_held
 
@@ -682,7 +681,7 @@ def test_a_shuffled_layout_moves_each_seat_with_its_target_and_keeps_the_rest_of
     """cell.seat_layout=shuffle: per trial the four seats are dealt to the four corners of cell.seat_offsets (a permutation),
     the seat's geometry is built where its target is (site, geoms and the observed target_pos agree), over a dozen trials
     a part's seat lands on more than one corner, the trial's part and poses are those of the fixed layout, and PID-Rigid,
-    which servos to the observed target, seats parts whose seats moved."""
+    which servos to the observed target, seats parts whose seats moved (an unknown layout: tests/test_config_cli.py)."""
     fixed = AssemblyTask(compose_config("sim", ["noise_enabled=false"]))
     shuffled = AssemblyTask(compose_config("sim", ["noise_enabled=false", "cell.seat_layout=shuffle"]))
     corners = {tuple(v) for v in fixed.cfg.cell.seat_offsets.values()}
@@ -696,7 +695,7 @@ def test_a_shuffled_layout_moves_each_seat_with_its_target_and_keeps_the_rest_of
         np.testing.assert_allclose(shuffled.data.qpos, fixed.data.qpos)
         m, d = shuffled.model, shuffled.data
         dealt, fixture = set(), m.body(names.FIXTURE).id
-        for seat in ("pin", "bore", "boss", "cradle"):
+        for seat in SEATS:
             site = d.site_xpos[m.site(names.seat_site(seat)).id]
             dealt.add(tuple(np.round(site[:2] - fixture_xy, 6)))
             near = [g for g in range(m.ngeom) if fixture in (m.geom_bodyid[g], m.body_parentid[m.geom_bodyid[g]])
@@ -714,5 +713,3 @@ def test_a_shuffled_layout_moves_each_seat_with_its_target_and_keeps_the_rest_of
         fixed.reset(seed)
         assert run_episode(pid_task, pid, seed)["success"]
         assert not np.allclose(pid_task.cell.seat_pos, fixed.cell.seat_pos)
-    code = subprocess.run([sys.executable, "-m", "nasra.cli", "sim", "cell.seat_layout=random"], capture_output=True, text=True, timeout=120)
-    assert code.returncode == 2 and code.stderr.strip().startswith("nasra sim: error: cell.seat_layout")
