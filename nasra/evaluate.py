@@ -26,7 +26,7 @@ from nasra.task.assembly import AssemblyTask
 TRIALS_FILE = "trials.parquet"
 COLUMNS = [
     "trial", "seed", "controller", "objects", "part", "kind", "success", "cycle_time_s", "peak_impact_force_n",
-    "assembly_force_n", "safety_index", "failure_reason", "return", "steps", "sim_time_s",
+    "assembly_force_n", "safety_index", "failure_reason", "held", "over_seat", "peak_impact_phase", "return", "steps", "sim_time_s",
     *(f"alpha_{ph}" for ph in ALPHA_PHASES),
 ]  # fmt: skip
 
@@ -100,7 +100,23 @@ def summarize(df: pd.DataFrame, f_limit: float) -> dict[str, float]:
         "mean_return": float(df["return"].mean()) if n else float("nan"),
         # the stiffness profile: per phase, the mean over the trials that were in it of their mean alpha there
         **{c: float(df[c].mean()) for c in (f"alpha_{ph}" for ph in ALPHA_PHASES) if c in df},
+        **funnel(df),
     }
+
+
+def funnel(df: pd.DataFrame) -> dict[str, float]:
+    """How far the trials got, and where their impacts peaked: the share held, held over the seat (the insert phase)
+    and seated; per phase, the share of trials whose peak impact force came in it and those trials' mean peak.
+    Empty for a table with trials recorded before these columns (a mixed table would count a subset)."""
+    cols = ("held", "over_seat", "peak_impact_phase")
+    if len(df) == 0 or any(c not in df or df[c].isna().any() for c in cols):
+        return {}
+    out = {"held_rate": float(df["held"].astype(bool).mean()), "over_seat_rate": float(df["over_seat"].astype(bool).mean())}
+    for ph in ALPHA_PHASES:
+        at = df["peak_impact_phase"] == ph
+        out[f"peak_in_{ph}_rate"] = float(at.mean())
+        out[f"peak_in_{ph}_mean_n"] = float(df.loc[at, "peak_impact_force_n"].mean()) if at.any() else float("nan")
+    return out
 
 
 def _newtons(f: float) -> str:
@@ -118,6 +134,7 @@ def format_summary(name: str, objects: str, s: dict[str, float]) -> str:
         f" p95 {_newtons(s['peak_force_p95_n'])} N\n"
         f"  safety idx  {s['safety_index']:5.3f}    max(0, 1 - F_peak / F_limit), trial mean"
         + alpha_line(s)
+        + funnel_lines(s)
     )
 
 
@@ -132,6 +149,18 @@ def alpha_line(s: dict[str, float]) -> str:
     """The summary's stiffness profile line (empty for trials tables from before it was recorded)."""
     cells = [f"{ph} {s[f'alpha_{ph}']:.2f}" for ph in ALPHA_PHASES if f"alpha_{ph}" in s]
     return "\n  alpha       " + " | ".join(cells) + "  (mean stiffness by task phase)" if cells else ""
+
+
+def funnel_lines(s: dict[str, float]) -> str:
+    """The summary's funnel and peak-phase lines (empty without funnel())."""
+    if "held_rate" not in s:
+        return ""
+    pct = 100.0
+    funnel_cells = f"held {pct * s['held_rate']:.1f} % | over seat {pct * s['over_seat_rate']:.1f} % | seated {pct * s['success_rate']:.1f} %"
+    peaks = [f"{ph} {pct * s[f'peak_in_{ph}_rate']:.0f} %" + (f" ({_newtons(s[f'peak_in_{ph}_mean_n'])} N)" if s[f"peak_in_{ph}_rate"] else "")
+             for ph in ALPHA_PHASES]  # fmt: skip
+    return (f"\n  reached     {funnel_cells}  (share of trials)"
+            f"\n  peak in     {' | '.join(peaks)}  (share of trials, their mean peak)")
 
 
 def _check_resume(df: pd.DataFrame, cfg: NasraConfig, controller_name: str, path: Path) -> None:

@@ -43,12 +43,16 @@ def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[As
     controller.reset(task, obs)
     ret, steps, term, trunc = 0.0, 0, False, False
     alpha_sum, alpha_n = dict.fromkeys(ALPHA_PHASES, 0.0), dict.fromkeys(ALPHA_PHASES, 0)
+    over_seat, peak, peak_phase = False, 0.0, ""
     while not (term or trunc):
         phase = info["phase"]  # the phase in which this step's alpha is chosen
         obs, r, term, trunc, info = task.step(controller.act(obs, info))
         if phase in alpha_sum:
             alpha_sum[phase] += info["stiffness"]
             alpha_n[phase] += 1
+        over_seat |= info["phase"] == "insert"
+        if task.peak_collision > peak:  # the trial's peak impact rose in this step
+            peak, peak_phase = task.peak_collision, phase
         ret += r
         steps += 1
         if on_step is not None:
@@ -65,6 +69,10 @@ def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[As
         "assembly_force_n": float(task.peak_assembly),
         "safety_index": safety_index(task.peak_collision, task.cfg.cell.f_limit_n),
         "failure_reason": "" if success else (info.get("failure_reason") or "timeout"),
+        # how far a trial got (the eval's funnel): ever held in the fingers; ever held within 3 cm of the seat (the insert phase)
+        "held": bool(task.ever_held),
+        "over_seat": over_seat,
+        "peak_impact_phase": peak_phase,  # the phase of the step in which the peak impact force was reached ("": no contact)
         "return": float(ret),
         "steps": steps,
         "sim_time_s": float(info["sim_time"]),

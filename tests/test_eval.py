@@ -35,6 +35,9 @@ def test_records_of_a_few_trials(tmp_path):
     assert (~df["success"]).all() and (df["failure_reason"] == "timeout").all()
     assert (df["peak_impact_force_n"] >= 0).all() and df["cycle_time_s"].isna().all()
     assert np.allclose(df["safety_index"], np.maximum(0, 1 - df["peak_impact_force_n"] / 140.0))
+    assert not df["held"].any() and not df["over_seat"].any()  # nothing grasped in 0.8 s of random motion
+    touched = df["peak_impact_force_n"] > 0
+    assert ((df["peak_impact_phase"] != "") == touched).all() and set(df.loc[touched, "peak_impact_phase"]) <= {"approach"}
 
 
 def test_same_table_whatever_the_worker_count(tmp_path):
@@ -116,6 +119,24 @@ def test_summary_arithmetic():
     assert s["peak_force_mean_n"] == 28.0
     assert s["safety_index"] == pytest.approx(np.mean([0.9, 0.5, 1.0, 0.8]))
     assert "cycle time   5.00 s" in format_summary("x", "seen", s)
+    assert "held_rate" not in s and "reached" not in format_summary("x", "seen", s)  # a table from before the funnel
+
+
+def test_funnel_counts_how_far_trials_got_and_where_their_impacts_peaked():
+    df = pd.DataFrame({"success": [True, False, False, False], "cycle_time_s": [4.0, np.nan, np.nan, np.nan],
+                       "peak_impact_force_n": [100.0, 20.0, 0.0, 60.0], "return": [0.0] * 4,
+                       "held": [True, True, False, True], "over_seat": [True, False, False, True],
+                       "peak_impact_phase": ["approach", "transport", "", "approach"]})  # fmt: skip
+    s = summarize(df, f_limit=140.0)
+    assert (s["held_rate"], s["over_seat_rate"]) == (0.75, 0.5)
+    assert (s["peak_in_approach_rate"], s["peak_in_approach_mean_n"]) == (0.5, 80.0)
+    assert (s["peak_in_transport_rate"], s["peak_in_transport_mean_n"]) == (0.25, 20.0)
+    assert s["peak_in_insert_rate"] == 0.0 and np.isnan(s["peak_in_insert_mean_n"])
+    text = format_summary("x", "seen", s)
+    assert "held 75.0 % | over seat 50.0 % | seated 25.0 %" in text
+    assert "approach 50 % (80.0 N) | transport 25 % (20.0 N) | insert 0 % | release 0 %" in text
+    mixed = pd.concat([df.drop(columns=["held", "over_seat", "peak_impact_phase"]), df])  # resumed from an older table
+    assert "held_rate" not in summarize(mixed, f_limit=140.0)
 
 
 def test_summary_without_a_success_prints_no_cycle_time():
@@ -160,6 +181,7 @@ def test_scripted_baselines_seat_parts_and_differ_as_the_physics_says(tmp_path):
         # the success event: seated and released for 0.2 s, within the horizon, on a control step
         assert np.allclose(df["cycle_time_s"], df["steps"] * 0.04)
         assert (df["cycle_time_s"] < 10.0).all() and (df["peak_impact_force_n"] < 140.0).all()
+        assert df["held"].all() and df["over_seat"].all()  # each seated part was carried to its seat
     # compliant Cartesian impedance at moderate speed is slower than the rigid PID (paper: 6.8 vs 4.2 s)
     assert imp["cycle_time_s"].mean() > pid["cycle_time_s"].mean()
 
