@@ -77,6 +77,8 @@ def nasra_like(base: pd.DataFrame, success: list[bool], cycle: list[float], forc
     df["peak_impact_force_n"] = force
     df["safety_index"] = np.maximum(0.0, 1.0 - np.asarray(force) / F_LIMIT)
     df["failure_reason"] = ["" if s else "timeout" for s in success]
+    df["held"] = df["over_seat"] = success
+    df["peak_impact_phase"] = ["approach" if f > 0 else "" for f in force]
     df["return"] = [10.0 * (i + 1) for i in range(len(df))]
     return df[COLUMNS]
 
