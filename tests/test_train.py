@@ -187,6 +187,7 @@ def test_in_training_eval_is_the_same_on_two_threads(cfg_factory):
     one, two = (deterministic_eval(cfg, replace(hp, env_threads=k), actor, env) for k in (1, 2))
     env.close()
     assert one["eval/return"] < 0 and one == pytest.approx(two, rel=1e-9)
+    assert one["eval/held_rate"] == one["eval/over_seat_rate"] == 0.0  # an untrained policy grasps nothing in 0.6 s
 
 
 def test_batched_env_steps_the_same_episodes_however_its_threads_share_the_tasks(cfg_factory):

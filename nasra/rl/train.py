@@ -477,4 +477,6 @@ def deterministic_eval(cfg: NasraConfig, hp: TrainConfig, actor, env: Transforme
         "eval/success_rate": float(np.mean([r["success"] for r in recs])),
         "eval/return": float(np.mean([r["return"] for r in recs])),
         "eval/peak_impact_force_n": float(np.mean([r["peak_impact_force_n"] for r in recs])),
+        "eval/held_rate": float(np.mean([r["held"] for r in recs])),  # the eval's funnel (nasra.evaluate.funnel)
+        "eval/over_seat_rate": float(np.mean([r["over_seat"] for r in recs])),
     }
