@@ -157,7 +157,7 @@ def funnel_lines(s: dict[str, float]) -> str:
         return ""
     pct = 100.0
     funnel_cells = f"held {pct * s['held_rate']:.1f} % | over seat {pct * s['over_seat_rate']:.1f} % | seated {pct * s['success_rate']:.1f} %"
-    peaks = [f"{ph} {pct * s[f'peak_in_{ph}_rate']:.0f} %" + (f" ({_newtons(s[f'peak_in_{ph}_mean_n'])} N)" if s[f"peak_in_{ph}_rate"] else "")
+    peaks = [f"{ph} {pct * s[f'peak_in_{ph}_rate']:.1f} %" + (f" ({_newtons(s[f'peak_in_{ph}_mean_n'])} N)" if s[f"peak_in_{ph}_rate"] else "")
              for ph in ALPHA_PHASES]  # fmt: skip
     return (f"\n  reached     {funnel_cells}  (share of trials)"
             f"\n  peak in     {' | '.join(peaks)}  (share of trials, their mean peak)")

@@ -134,7 +134,7 @@ def test_funnel_counts_how_far_trials_got_and_where_their_impacts_peaked():
     assert s["peak_in_insert_rate"] == 0.0 and np.isnan(s["peak_in_insert_mean_n"])
     text = format_summary("x", "seen", s)
     assert "held 75.0 % | over seat 50.0 % | seated 25.0 %" in text
-    assert "approach 50 % (80.0 N) | transport 25 % (20.0 N) | insert 0 % | release 0 %" in text
+    assert "approach 50.0 % (80.0 N) | transport 25.0 % (20.0 N) | insert 0.0 % | release 0.0 %" in text
     mixed = pd.concat([df.drop(columns=["held", "over_seat", "peak_impact_phase"]), df])  # resumed from an older table
     assert "held_rate" not in summarize(mixed, f_limit=140.0)
 
