@@ -229,3 +229,25 @@ def test_depth_profile_reads_each_depths_seated_counts_and_names_bad_input(tmp_p
         assert profile([str(tmp_path / "bad.png"), f"B={tmp_path / prefix}"]) == 2
         err = capsys.readouterr().err
         assert named in err and len(err.splitlines()) == 1 and not (tmp_path / "bad.png").exists()
+
+
+def test_eval_curve_plots_each_evals_success_with_its_interval_and_names_bad_input(tmp_path, capsys):
+    """scripts/eval_curve.py: one point per trials table (success, Wilson 95 %), per kind with --by-kind; a bad argument
+    or a missing table is one line, exit 2, and no figure."""
+    import runpy
+
+    curve = runpy.run_path("scripts/eval_curve.py")["main"]
+    for name, seated in (("a", [True, False, False, False]), ("b", [True, True, True, False])):
+        pd.DataFrame({"success": seated, "kind": ["gear", "gear", "shaft", "shaft"]}).to_parquet(tmp_path / f"{name}.parquet")
+    out = tmp_path / "curve.png"
+    assert curve([str(out), f"seen=1e6:{tmp_path / 'a.parquet'}", f"seen=2e6:{tmp_path / 'b.parquet'}", "--by-kind"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    lo, hi = wilson(3, 4)
+    assert ["seen", "2000000.000", "3", "4", "0.750", f"{lo:.3f}", f"{hi:.3f}"] in [line.split() for line in lines]
+    assert any(line.split()[:4] == ["seen", "shaft", "2000000.000", "1"] for line in lines)
+    assert out.stat().st_size > 10_000
+    for bad, says in (("seen=1e6", "expected SET=FRAMES"), (f"seen=x:{tmp_path / 'a.parquet'}", "expected SET=FRAMES"),
+                      (f"seen=1e6:{tmp_path / 'none.parquet'}", "no such trials table")):  # fmt: skip
+        assert curve([str(tmp_path / "bad.png"), bad]) == 2
+        err = capsys.readouterr().err
+        assert says in err and len(err.splitlines()) == 1 and not (tmp_path / "bad.png").exists()
