@@ -43,16 +43,17 @@ def run_episode(task: AssemblyTask, controller, seed: int, on_step: Callable[[As
     controller.reset(task, obs)
     ret, steps, term, trunc = 0.0, 0, False, False
     alpha_sum, alpha_n = dict.fromkeys(ALPHA_PHASES, 0.0), dict.fromkeys(ALPHA_PHASES, 0)
-    over_seat, peak, peak_phase = False, 0.0, ""
+    over_seat, peak_phase = False, ""
     while not (term or trunc):
         phase = info["phase"]  # the phase in which this step's alpha is chosen
+        peak_before = task.peak_collision
         obs, r, term, trunc, info = task.step(controller.act(obs, info))
         if phase in alpha_sum:
             alpha_sum[phase] += info["stiffness"]
             alpha_n[phase] += 1
         over_seat |= info["phase"] == "insert"
-        if task.peak_collision > peak:  # the trial's peak impact rose in this step
-            peak, peak_phase = task.peak_collision, phase
+        if task.peak_collision > peak_before:  # the trial's peak impact rose in this step
+            peak_phase = phase
         ret += r
         steps += 1
         if on_step is not None:

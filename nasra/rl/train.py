@@ -473,10 +473,7 @@ def deterministic_eval(cfg: NasraConfig, hp: TrainConfig, actor, env: Transforme
     threads = max(1, min(hp.env_threads, len(seeds)))
     with ThreadPoolExecutor(threads) as pool:
         recs = [r for chunk in pool.map(episodes, [seeds[k::threads] for k in range(threads)]) for r in chunk]
-    return {
-        "eval/success_rate": float(np.mean([r["success"] for r in recs])),
-        "eval/return": float(np.mean([r["return"] for r in recs])),
-        "eval/peak_impact_force_n": float(np.mean([r["peak_impact_force_n"] for r in recs])),
-        "eval/held_rate": float(np.mean([r["held"] for r in recs])),  # the eval's funnel (nasra.evaluate.funnel)
-        "eval/over_seat_rate": float(np.mean([r["over_seat"] for r in recs])),
-    }
+    # metric name -> the trial record's field it averages (held, over_seat: the eval's funnel, nasra.evaluate.funnel)
+    fields = {"success_rate": "success", "return": "return", "peak_impact_force_n": "peak_impact_force_n",
+              "held_rate": "held", "over_seat_rate": "over_seat"}  # fmt: skip
+    return {f"eval/{name}": float(np.mean([r[field] for r in recs])) for name, field in fields.items()}
