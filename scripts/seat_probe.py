@@ -1,8 +1,9 @@
 """How close does a policy bring the held part to its seat, and how? Replays eval trials and prints, per trial,
 the closest approach of the held part (lateral distance from the seat axis and height above the seat), the share
 of held steps on which the part was on the table (dragged, not carried), where the hand first let go of it (the control
-step, and the part's lateral offset and height just after: a policy that drops the part from high up shows here) and
-where the part ended; then medians by part kind:
+step, and the part's lateral offset and height just after: a policy that drops the part from high up shows here),
+the part's tilt from upright when it first came over its seat (the insert phase) and the most it tilted there (a part
+pushed onto the pin off its axis pivots in the hand), and where the part ended; then medians by part kind:
 
     MUJOCO_GL=egl python scripts/seat_probe.py 24 [--start over_seat | --start reverse --depth D] controller=ppo controller.checkpoint=<policy> [eval.seed=1000000]
 
@@ -22,14 +23,18 @@ from nasra.cli import UserError, compose_config
 from nasra.control import make_controller
 from nasra.rollout import run_episode, split_start
 from nasra.task.assembly import AssemblyTask, starts_held
+from nasra.task.metrics import tilt_deg
 
 
 def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: float, closing: float = 0.0) -> dict:
     steps = []  # held, on the table, lateral, height above the seat
+    insert_tilts = []  # the part's tilt from upright on each step in the insert phase, deg
 
     def record(t: AssemblyTask, info: dict) -> None:
         offset = t.data.xpos[t.ids.part_body] - t.cell.seat_pos
         steps.append((bool(info["held"]), t.meter.part_on_table(), float(np.linalg.norm(offset[:2])), float(offset[2])))
+        if info["phase"] == "insert":
+            insert_tilts.append(tilt_deg(t.data.xquat[t.ids.part_body]))
 
     rec = run_episode(task, controller, seed, record, start=start, depth=depth, closing=closing)
     s = np.array(steps, dtype=float)
@@ -38,6 +43,8 @@ def trial_row(task: AssemblyTask, controller, seed: int, start: str, depth: floa
     if held.any():
         closest = np.argmin(np.hypot(s[held, 2], s[held, 3]))
         row |= {"closest_lateral_cm": 100 * s[held][closest, 2], "closest_height_cm": 100 * s[held][closest, 3], "held_on_table": s[held, 1].mean()}
+    if insert_tilts:
+        row |= {"insert_entry_tilt_deg": insert_tilts[0], "insert_max_tilt_deg": max(insert_tilts)}
     let_go = np.flatnonzero(np.r_[starts_held(start, depth, closing), held[:-1]] & ~held)  # s[k]: after control step k + 1
     if let_go.size:
         k = let_go[0]
@@ -65,7 +72,8 @@ def main(n: int, overrides: list[str]) -> None:
     pd.set_option("display.width", 200)
     print(rows.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     print("\nmedians by part kind (trials in which the part was held):")
-    cols = ["closest_lateral_cm", "closest_height_cm", "held_on_table", "release_step", "release_height_cm", "final_lateral_cm"]
+    cols = ["closest_lateral_cm", "closest_height_cm", "held_on_table", "insert_entry_tilt_deg", "insert_max_tilt_deg", "release_step",
+            "release_height_cm", "final_lateral_cm"]  # fmt: skip
     held = rows[rows.held_steps > 0].reindex(columns=["kind", *cols])  # a column no trial filled is NaN, not a KeyError
     print(held.groupby("kind")[cols].median().to_string(float_format=lambda x: f"{x:.2f}") if len(held) else "none held")
     seated = rows.groupby("kind")["success"].agg(["sum", "count"])
