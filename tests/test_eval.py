@@ -238,7 +238,8 @@ def test_eval_curve_plots_each_evals_success_with_its_interval_and_names_bad_inp
 
     curve = runpy.run_path("scripts/eval_curve.py")["main"]
     for name, seated in (("a", [True, False, False, False]), ("b", [True, True, True, False])):
-        pd.DataFrame({"success": seated, "kind": ["gear", "gear", "shaft", "shaft"]}).to_parquet(tmp_path / f"{name}.parquet")
+        peaks = [10.0, 20.0, 30.0, 100.0] if name == "b" else [0.0, 0.0, 5.0, 5.0]
+        pd.DataFrame({"success": seated, "kind": ["gear", "gear", "shaft", "shaft"], "peak_impact_force_n": peaks}).to_parquet(tmp_path / f"{name}.parquet")
     out = tmp_path / "curve.png"
     assert curve([str(out), f"seen=1e6:{tmp_path / 'a.parquet'}", f"seen=2e6:{tmp_path / 'b.parquet'}", "--by-kind"]) == 0
     lines = capsys.readouterr().out.splitlines()
@@ -246,6 +247,16 @@ def test_eval_curve_plots_each_evals_success_with_its_interval_and_names_bad_inp
     assert ["seen", "2000000.000", "3", "4", "0.750", f"{lo:.3f}", f"{hi:.3f}"] in [line.split() for line in lines]
     assert any(line.split()[:4] == ["seen", "shaft", "2000000.000", "1"] for line in lines)
     assert out.stat().st_size > 10_000
+    # --peak: each eval's mean peak force beside its success, and its bootstrap interval around it
+    assert curve([str(tmp_path / "peak.png"), f"seen=1e6:{tmp_path / 'a.parquet'}", f"seen=2e6:{tmp_path / 'b.parquet'}", "--peak"]) == 0
+    row = next(line.split() for line in capsys.readouterr().out.splitlines() if line.split()[:2] == ["seen", "2000000.000"])
+    peak_n, peak_low, peak_high = map(float, row[-3:])
+    assert peak_n == 40.0 and 10.0 <= peak_low < 40.0 < peak_high <= 100.0
+    assert (tmp_path / "peak.png").stat().st_size > 10_000
+    pd.DataFrame({"success": [True], "kind": ["gear"]}).to_parquet(tmp_path / "old.parquet")  # a table from before the column
+    assert curve([str(tmp_path / "bad.png"), f"seen=1e6:{tmp_path / 'old.parquet'}", "--peak"]) == 2
+    err = capsys.readouterr().err
+    assert "no peak_impact_force_n column" in err and len(err.splitlines()) == 1 and not (tmp_path / "bad.png").exists()
     for bad, says in (("seen=1e6", "expected SET=FRAMES"), (f"seen=x:{tmp_path / 'a.parquet'}", "expected SET=FRAMES"),
                       (f"seen=1e6:{tmp_path / 'none.parquet'}", "no such trials table")):  # fmt: skip
         assert curve([str(tmp_path / "bad.png"), bad]) == 2
