@@ -262,3 +262,55 @@ def test_eval_curve_plots_each_evals_success_with_its_interval_and_names_bad_inp
         assert curve([str(tmp_path / "bad.png"), bad]) == 2
         err = capsys.readouterr().err
         assert says in err and len(err.splitlines()) == 1 and not (tmp_path / "bad.png").exists()
+
+
+def test_average_policies_folds_each_normalizer_so_one_function_averages_to_itself(tmp_path, capsys):
+    """scripts/average_policies.py: a snapshot's normalizer folded into its first layer gives the same actions; two snapshots
+    that are one function under different normalizers (a refit of the statistics) average to that function, which a
+    raw average of their weights would not; snapshots of different shapes are one line, exit 2, and no file."""
+    import runpy
+
+    import torch
+
+    from nasra.rl.models import make_actor
+    from nasra.rl.policy import PPOController
+
+    script = runpy.run_path("scripts/average_policies.py")
+    torch.manual_seed(0)
+    obs_dim, hidden = 9, [16, 16]
+    actor = make_actor(obs_dim, 7, hidden, -1.0)
+    base = {"obs_dim": obs_dim, "act_dim": 7, "hidden": hidden, "init_log_std": -1.0, "joint_speed_scale": 0.5, "frames": 100}
+    loc1, scale1 = torch.randn(obs_dim), torch.rand(obs_dim) + 0.5
+    s1 = {**base, "actor": {k: v.clone() for k, v in actor.state_dict().items()}, "obs_loc": loc1, "obs_scale": scale1}
+    # the same function for a normalizer refit to loc2, scale2: W2 = W1 scale2 / scale1, b2 = b1 + W1 (loc2 - loc1) / scale1
+    loc2, scale2 = torch.randn(obs_dim), torch.rand(obs_dim) + 0.5
+    first = script["FIRST_LAYER"]
+    w1, b1 = s1["actor"][f"{first}.weight"], s1["actor"][f"{first}.bias"]
+    a2 = {k: v.clone() for k, v in s1["actor"].items()} | {f"{first}.weight": w1 * scale2 / scale1, f"{first}.bias": b1 + w1 @ ((loc2 - loc1) / scale1)}
+    s2 = {**base, "actor": a2, "obs_loc": loc2, "obs_scale": scale2, "frames": 200}
+    obs = 3 * torch.randn(32, obs_dim).numpy()
+
+    def actions(state):
+        ctrl = PPOController.from_state(state)
+        return np.stack([ctrl.action(o) for o in obs])
+
+    reference = actions(s1)
+    assert np.allclose(actions(s2), reference, atol=1e-4)  # the construction: one function, two normalizers
+    paths = []
+    for i, s in enumerate((s1, s2)):
+        paths.append(str(tmp_path / f"p{i}.pt"))
+        torch.save(s, paths[-1])
+    out = tmp_path / "avg.pt"
+    assert script["main"]([str(out), *paths]) == 0
+    avg = torch.load(out, weights_only=True)
+    assert avg["averaged_frames"] == [100, 200] and avg["frames"] == 200
+    assert np.allclose(actions(avg), reference, atol=1e-4)
+    raw = {**s1, "actor": {k: (s1["actor"][k] + a2[k]) / 2 for k in a2}}  # no folding: the normalizers mixed
+    assert not np.allclose(actions(raw), reference, atol=1e-2)
+    capsys.readouterr()
+    wide = make_actor(obs_dim, 7, [32, 32], -1.0)
+    torch.save({**s1, "hidden": [32, 32], "actor": wide.state_dict()}, tmp_path / "wide.pt")
+    for bad, says in (([paths[0], str(tmp_path / "wide.pt")], "differ in hidden"), ([paths[0], str(tmp_path / "none.pt")], "cannot read")):
+        assert script["main"]([str(tmp_path / "bad.pt"), *bad]) == 2
+        err = capsys.readouterr().err
+        assert says in err and len(err.splitlines()) == 1 and not (tmp_path / "bad.pt").exists()
