@@ -71,7 +71,7 @@ def main(argv: list[str]) -> int:
         ax.errorbar(g["frames"] / 1e6, 100 * g["success"], yerr=[100 * (g["success"] - g["low"]), 100 * (g["high"] - g["success"])],
                     marker="o", capsize=3, lw=width, label=name)  # fmt: skip
         if peak:
-            axes[1, 0].errorbar(g["frames"] / 1e6, g["peak_n"], yerr=[g["peak_n"] - g["peak_low"], g["peak_high"] - g["peak_n"]],
+            axes[1, 0].errorbar(g["frames"] / 1e6, g["peak_n"], yerr=[(g["peak_n"] - g["peak_low"]).clip(lower=0), (g["peak_high"] - g["peak_n"]).clip(lower=0)],
                                 marker="o", capsize=3, lw=width, label=name)  # fmt: skip
     ax.set_ylabel("success % (Wilson 95 %)")
     ax.set_ylim(0, 100)

@@ -100,6 +100,9 @@ def test_wilson_matches_scipy():
     for k, n in [(0, 10), (8, 10), (392, 500), (500, 500), (471, 500)]:
         ci = sps.binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
         assert wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-9)
+    for k, n in [(0, 200), (0, 7), (200, 200), (7, 7)]:  # the interval contains k / n, exactly at the ends (eval_curve's error bars)
+        low, high = wilson(k, n)
+        assert low <= k / n <= high and (low == 0.0 if k == 0 else high == 1.0)
 
 
 def test_bootstrap_interval_of_a_normal_mean():
@@ -237,7 +240,7 @@ def test_eval_curve_plots_each_evals_success_with_its_interval_and_names_bad_inp
     import runpy
 
     curve = runpy.run_path("scripts/eval_curve.py")["main"]
-    for name, seated in (("a", [True, False, False, False]), ("b", [True, True, True, False])):
+    for name, seated in (("a", [False, False, False, False]), ("b", [True, True, True, False])):  # a: none seated, the interval at 0
         peaks = [10.0, 20.0, 30.0, 100.0] if name == "b" else [0.0, 0.0, 5.0, 5.0]
         pd.DataFrame({"success": seated, "kind": ["gear", "gear", "shaft", "shaft"], "peak_impact_force_n": peaks}).to_parquet(tmp_path / f"{name}.parquet")
     out = tmp_path / "curve.png"
@@ -246,6 +249,7 @@ def test_eval_curve_plots_each_evals_success_with_its_interval_and_names_bad_inp
     lo, hi = wilson(3, 4)
     assert ["seen", "2000000.000", "3", "4", "0.750", f"{lo:.3f}", f"{hi:.3f}"] in [line.split() for line in lines]
     assert any(line.split()[:4] == ["seen", "shaft", "2000000.000", "1"] for line in lines)
+    assert ["seen", "1000000.000", "0", "4", "0.000", "0.000"] == next(ln.split()[:6] for ln in lines if ln.split()[:2] == ["seen", "1000000.000"])
     assert out.stat().st_size > 10_000
     # --peak: each eval's mean peak force beside its success, and its bootstrap interval around it
     assert curve([str(tmp_path / "peak.png"), f"seen=1e6:{tmp_path / 'a.parquet'}", f"seen=2e6:{tmp_path / 'b.parquet'}", "--peak"]) == 0
