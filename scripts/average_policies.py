@@ -41,8 +41,8 @@ def average(states: list[dict]) -> dict:
         differ = [k for k in MUST_AGREE if s.get(k) != first.get(k)]
         if differ:
             raise ValueError(f"the snapshots differ in {differ[0]} ({first.get(differ[0])} against {s.get(differ[0])})")
-    if first.get("latent_shape"):
-        raise ValueError("only state-perception policies (no latent encoder) can be averaged")
+    if first.get("latent_shape") or f"{FIRST_LAYER}.weight" not in first["actor"]:
+        raise ValueError(f"only state-perception MLP policies (first layer {FIRST_LAYER}, no latent encoder) can be averaged")
     actors = [folded(s) for s in states]
     mean = {k: (sum(a[k] for a in actors) / len(actors)).float() for k in actors[0]}
     last = states[-1]
