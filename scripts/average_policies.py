@@ -50,19 +50,12 @@ def average(states: list[dict]) -> dict:
             "averaged_frames": [int(s["frames"]) for s in states]}  # fmt: skip
 
 
-def read(path: str) -> dict:
-    try:
-        return checkpoint.load(Path(path))
-    except Exception as e:  # noqa: BLE001 - a missing, unreadable or foreign file: one line for the user
-        raise ValueError(f"cannot read {path}: {type(e).__name__}: {str(e).splitlines()[0][:200]}") from None
-
-
 def main(argv: list[str]) -> int:
     if len(argv) < 3:
         print("average_policies: usage: python scripts/average_policies.py OUT.pt POLICY.pt POLICY.pt ...", file=sys.stderr)
         return 2
     try:
-        states = [read(p) for p in argv[1:]]
+        states = [checkpoint.load_or_explain(Path(p)) for p in argv[1:]]
         missing = [p for p, s in zip(argv[1:], states, strict=True) if "actor" not in s or "obs_loc" not in s]
         if missing:
             raise ValueError(f"{missing[0]} is not a PPO policy file (no actor or normalizer)")

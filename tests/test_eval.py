@@ -314,7 +314,7 @@ def test_average_policies_folds_each_normalizer_so_one_function_averages_to_itse
     capsys.readouterr()
     wide = make_actor(obs_dim, 7, [32, 32], -1.0)
     torch.save({**s1, "hidden": [32, 32], "actor": wide.state_dict()}, tmp_path / "wide.pt")
-    for bad, says in (([paths[0], str(tmp_path / "wide.pt")], "differ in hidden"), ([paths[0], str(tmp_path / "none.pt")], "cannot read")):
+    for bad, says in (([paths[0], str(tmp_path / "wide.pt")], "differ in hidden"), ([paths[0], str(tmp_path / "none.pt")], "none.pt: FileNotFoundError")):
         assert script["main"]([str(tmp_path / "bad.pt"), *bad]) == 2
         err = capsys.readouterr().err
         assert says in err and len(err.splitlines()) == 1 and not (tmp_path / "bad.pt").exists()

@@ -24,6 +24,14 @@ def load(path: Path) -> dict[str, Any]:
     return torch.load(path, map_location="cpu", weights_only=True)
 
 
+def load_or_explain(path: Path) -> dict[str, Any]:
+    """load(), with any failure (missing, unreadable or foreign file) as one ValueError line: "<path>: <error>: <first line>"."""
+    try:
+        return load(path)
+    except Exception as e:  # noqa: BLE001 - torch and pickle raise many kinds; the user needs one line
+        raise ValueError(f"{path}: {type(e).__name__}: {str(e).splitlines()[0][:200]}") from None
+
+
 # task settings a policy records and an eval must repeat: checkpoint key -> (config group, field)
 TRAINED_WITH = {"action_filter": ("cell", "action_filter"), "response_s": ("gripper", "response_s"), "action_space": ("cell", "action_space"),
                 "tool_speed": ("cell", "tool_speed"), "tool_rate": ("cell", "tool_rate"), "tool_tilt": ("cell", "tool_tilt")}

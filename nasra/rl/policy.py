@@ -13,7 +13,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from nasra.control.hybrid import Command
 from nasra.rl import checkpoint
-from nasra.rl.checkpoint import load as load_checkpoint  # `checkpoint` is also a constructor argument below
+from nasra.rl.checkpoint import load_or_explain  # `checkpoint` is also a constructor argument below
 from nasra.rl.models import make_actor
 from nasra.task.assembly import action_scale
 
@@ -81,9 +81,9 @@ class PPOController:
         path = resolve_checkpoint(checkpoint, name)
         print(f"nasra: {name} checkpoint {path}")
         try:
-            state = load_checkpoint(path)
-        except Exception as e:  # noqa: BLE001 - unreadable or foreign file: one line for the user
-            raise UserError(f"cannot read PPO checkpoint {path}: {type(e).__name__}: {str(e).splitlines()[0][:200]}") from None
+            state = load_or_explain(path)
+        except ValueError as e:
+            raise UserError(f"cannot read PPO checkpoint {e}") from None
         self._build(state, deterministic)
 
     @classmethod
