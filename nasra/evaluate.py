@@ -1,9 +1,11 @@
 """`nasra eval`: paired N-trial evaluations. Trial i uses seed eval.seed + i for everything random in it,
 so every controller faces the same situations. One record per trial goes to <run dir>/trials.parquet
-as it finishes (atomic rewrite), so an interrupted eval rerun with the same run dir resumes."""
+as it finishes (atomic rewrite), so an interrupted eval rerun with the same run dir resumes. A learned policy's
+weights, as evaluated, are kept beside them (<run dir>/policy.pt, freeze_policy)."""
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing as mp
 import os
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -24,6 +26,7 @@ from nasra.sweep import job_cpus
 from nasra.task.assembly import AssemblyTask
 
 TRIALS_FILE = "trials.parquet"
+POLICY_FILE = "policy.pt"  # a learned controller's weights as evaluated (freeze_policy)
 COLUMNS = [
     "trial", "seed", "controller", "objects", "part", "kind", "success", "cycle_time_s", "peak_impact_force_n",
     "assembly_force_n", "safety_index", "failure_reason", "held", "over_seat", "peak_impact_phase", "return", "steps", "sim_time_s",
@@ -177,6 +180,29 @@ def _check_resume(df: pd.DataFrame, cfg: NasraConfig, controller_name: str, path
         )
 
 
+def freeze_policy(cfg: NasraConfig, controller: Any, run_dir: Path) -> NasraConfig:
+    """The config the trial workers build their controller from. A learned policy's weights, as this process loaded
+    them, go to run_dir/POLICY_FILE (with the file they came from) and the workers load that copy: a checkpoint
+    rewritten during the eval (the last.pt of a run still training, a newer finished run) cannot change what is
+    evaluated, and the eval dir keeps what it evaluated. An eval dir whose copy holds other weights is refused."""
+    import torch
+
+    from nasra.cli import UserError
+    from nasra.rl import checkpoint
+
+    state = getattr(controller, "policy_state", None)
+    if state is None:  # a baseline, or an ensemble of files
+        return cfg
+    frozen = run_dir / POLICY_FILE
+    if frozen.is_file():
+        kept = checkpoint.load(frozen)
+        if kept["actor"].keys() != state["actor"].keys() or not all(torch.equal(kept["actor"][k], v) for k, v in state["actor"].items()):
+            raise UserError(f"{run_dir} holds trials of another policy ({kept.get('evaluated_from')}); pick a new hydra.run.dir")
+    else:
+        checkpoint.save({**state, "evaluated_from": str(controller.source)}, frozen)
+    return dataclasses.replace(cfg, controller={**cfg.controller, "checkpoint": str(frozen)})
+
+
 def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> tuple[pd.DataFrame, Any]:
     """Run the trials not yet in run_dir/trials.parquet; return the whole table and the controller."""
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -184,6 +210,7 @@ def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> tuple[
     controller = make_controller(cfg)  # fail fast (bad checkpoint, bad kwargs) before starting workers
     df = read_trials(path)
     _check_resume(df, cfg, controller.name, path)
+    cfg = freeze_policy(cfg, controller, run_dir)
     df = df[df["trial"] < cfg.eval.trials]
     have = set(int(t) for t in df["trial"])
     todo = [i for i in range(cfg.eval.trials) if i not in have]
@@ -273,6 +300,8 @@ def log_eval(cfg: NasraConfig, run_dir: Path, controller: str, summary: dict[str
         mlflow.log_metrics({k: float(v) for k, v in summary.items() if np.isfinite(v)})
         mlflow.log_artifact(str(run_dir / TRIALS_FILE))
         mlflow.log_artifact(str(config_path))
+        if (run_dir / POLICY_FILE).is_file():
+            mlflow.log_artifact(str(run_dir / POLICY_FILE))
         videos = run_dir / "videos"
         if videos.is_dir():
             mlflow.log_artifacts(str(videos), artifact_path="videos")

@@ -96,6 +96,36 @@ def test_resume_refuses_another_evals_table(tmp_path, capsys):
     assert exc.value.code == 2 and "another eval" in capsys.readouterr().err
 
 
+def test_an_eval_keeps_the_weights_it_ran_and_refuses_to_resume_with_other_weights(tmp_path, capsys, cfg_factory):
+    """The workers act with the weights the main process loaded, kept in the eval dir (policy.pt, with the file they came
+    from): rewriting the checkpoint file afterwards (a run still training rewrites its last.pt) changes neither that copy
+    nor, on a rerun in the same dir, the trials; the rerun is one line, exit 2, and the two finished trials stay."""
+    import torch
+
+    from nasra.control import make_controller
+    from nasra.evaluate import POLICY_FILE, freeze_policy
+    from nasra.rl import checkpoint
+
+    ckpt = tmp_path / "last.pt"
+    shipped = checkpoint.load(Path("reports/policy/policy.pt"))
+    checkpoint.save(shipped, ckpt)
+    first = run_eval(tmp_path, "p", "controller=ppo", f"controller.checkpoint={ckpt}", "eval.trials=2", "eval.workers=2")
+    assert capsys.readouterr().out.count("nasra: ppo checkpoint") == 1  # not again in each worker
+    frozen = checkpoint.load(tmp_path / "p" / POLICY_FILE)
+    assert frozen["evaluated_from"] == str(ckpt) and all(torch.equal(frozen["actor"][k], v) for k, v in shipped["actor"].items())
+    moved = {k: v + 0.01 for k, v in shipped["actor"].items()}
+    checkpoint.save({**shipped, "actor": moved}, ckpt)
+    with pytest.raises(SystemExit) as exc:
+        run_eval(tmp_path, "p", "controller=ppo", f"controller.checkpoint={ckpt}", "eval.trials=3", "eval.workers=2")
+    assert exc.value.code == 2 and "holds trials of another policy" in capsys.readouterr().err
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "p" / TRIALS_FILE), first)
+    assert torch.equal(checkpoint.load(tmp_path / "p" / POLICY_FILE)["actor"]["module.0.module.0.0.weight"], shipped["actor"]["module.0.module.0.0.weight"])
+    cfg = cfg_factory("eval", ["controller=ppo", f"controller.checkpoint={ckpt}"])
+    (tmp_path / "q").mkdir()
+    workers_cfg = freeze_policy(cfg, make_controller(cfg), tmp_path / "q")  # what the workers build from: the copy
+    assert workers_cfg.controller["checkpoint"] == str(tmp_path / "q" / POLICY_FILE) and cfg.controller["checkpoint"] == str(ckpt)
+
+
 def test_wilson_matches_scipy():
     for k, n in [(0, 10), (8, 10), (392, 500), (500, 500), (471, 500)]:
         ci = sps.binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")

@@ -45,11 +45,15 @@ def trained_with(cfg) -> dict[str, Any]:
 
 
 POLICY_KEYS = ("actor", "obs_loc", "obs_scale", "obs_dim", "latent_shape", "act_dim", "hidden", "init_log_std", "joint_speed_scale", "coupling",
-               *TRAINED_WITH, "state_scale", "algorithm", "frames", "seed", "mlflow_run_id")  # fmt: skip
+               *TRAINED_WITH, "state_scale", "algorithm", "frames", "seed", "mlflow_run_id", "averaged_frames")  # fmt: skip
+
+
+def policy_part(state: dict[str, Any]) -> dict[str, Any]:
+    """The part of a checkpoint that acting needs (no critic, optimizer or RNG)."""
+    return {k: state[k] for k in POLICY_KEYS if k in state}
 
 
 def export_policy(src: Path, dst: Path) -> Path:
-    """The part of a training checkpoint that acting needs (no critic, optimizer or RNG): what ships."""
-    state = load(src)
-    save({k: state[k] for k in POLICY_KEYS if k in state}, dst)
+    """The policy part of a training checkpoint, as a file: what ships."""
+    save(policy_part(load(src)), dst)
     return dst

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import multiprocessing as mp
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +14,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from nasra.control.hybrid import Command
 from nasra.rl import checkpoint
-from nasra.rl.checkpoint import load_or_explain  # `checkpoint` is also a constructor argument below
+from nasra.rl.checkpoint import load_or_explain, policy_part  # `checkpoint` is also a constructor argument below
 from nasra.rl.models import make_actor
 from nasra.task.assembly import action_scale
 
@@ -78,12 +79,14 @@ class PPOController:
         from nasra.cli import UserError
 
         self.name = name
-        path = resolve_checkpoint(checkpoint, name)
-        print(f"nasra: {name} checkpoint {path}")
+        self.source = resolve_checkpoint(checkpoint, name)
+        if mp.parent_process() is None:  # not again in each eval worker
+            print(f"nasra: {name} checkpoint {self.source}")
         try:
-            state = load_or_explain(path)
+            state = load_or_explain(self.source)
         except ValueError as e:
             raise UserError(f"cannot read PPO checkpoint {e}") from None
+        self.policy_state = policy_part(state)  # the weights as loaded here (evaluate.freeze_policy hands them to its workers)
         self._build(state, deterministic)
 
     @classmethod
