@@ -194,7 +194,7 @@ reward:
   tilt_length: 0.1
   collision_linear: 0.0
   hold_potential: 0.0
-  grasp_term: first_stage
+  grasp_term: both_stages
   seat_when_lifted: false
   seat_approach_height: 0.04
   seat_path: manhattan
@@ -214,11 +214,11 @@ perception:
   weights: null
   pretrained: true
 logger:
-  tracking_uri: sqlite:///runs/s55/G8X.db
+  tracking_uri: sqlite:///runs/s56/G8Z.db
   experiment: nasra
 controller:
   _target_: nasra.rl.policy.PPOController
-  name: ppo_g8X_level_kl_w2
+  name: ppo_g8Z_level_kl5_w2_gb
   checkpoint: null
   deterministic: true
   hparams:
@@ -232,7 +232,7 @@ controller:
     epochs: 5
     minibatch_size: 512
     lr: 0.0003
-    desired_kl: 0.01
+    desired_kl: 0.005
     gripper_log_std: null
     fixed_log_std: null
     log_std_final: null
@@ -354,7 +354,7 @@ server:
 experiment: null
 debug: null
 seed: 0
-resume: runs/train/s55_G8X_seed0
+resume: runs/train/s56_G8Z_seed0
 out: null
 noise_enabled: true
 perturbation_enabled: true
