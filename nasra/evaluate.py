@@ -36,7 +36,8 @@ COLUMNS = [
 _worker: dict[str, Any] = {}
 
 
-def _init_worker(cfg: NasraConfig, run_dir: str | None) -> None:
+def _init_worker(cfg: NasraConfig, run_dir: str | None, controller: Any = None) -> None:
+    """A trial process's task and controller (in one-worker evals, the main process's own controller, not built again)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     try:
         import torch
@@ -44,7 +45,7 @@ def _init_worker(cfg: NasraConfig, run_dir: str | None) -> None:
         torch.set_num_threads(1)
     except ImportError:
         pass
-    _worker.update(cfg=cfg, task=AssemblyTask(cfg), controller=make_controller(cfg), run_dir=run_dir)
+    _worker.update(cfg=cfg, task=AssemblyTask(cfg), controller=controller or make_controller(cfg), run_dir=run_dir)
 
 
 def _run_trial(trial: int) -> dict:
@@ -180,6 +181,11 @@ def _check_resume(df: pd.DataFrame, cfg: NasraConfig, controller_name: str, path
         )
 
 
+def _acting_tensors(state: dict[str, Any]) -> dict[str, Any]:
+    """What decides a policy's actions: its actor's tensors and its observation normalizer."""
+    return {**state["actor"], "obs_loc": state["obs_loc"], "obs_scale": state["obs_scale"]}
+
+
 def freeze_policy(cfg: NasraConfig, controller: Any, run_dir: Path) -> NasraConfig:
     """The config the trial workers build their controller from. A learned policy's weights, as this process loaded
     them, go to run_dir/POLICY_FILE (with the file they came from) and the workers load that copy: a checkpoint
@@ -196,7 +202,8 @@ def freeze_policy(cfg: NasraConfig, controller: Any, run_dir: Path) -> NasraConf
     frozen = run_dir / POLICY_FILE
     if frozen.is_file():
         kept = checkpoint.load(frozen)
-        if kept["actor"].keys() != state["actor"].keys() or not all(torch.equal(kept["actor"][k], v) for k, v in state["actor"].items()):
+        old, new = _acting_tensors(kept), _acting_tensors(state)
+        if old.keys() != new.keys() or not all(torch.equal(old[k], v) for k, v in new.items()):
             raise UserError(f"{run_dir} holds trials of another policy ({kept.get('evaluated_from')}); pick a new hydra.run.dir")
     else:
         checkpoint.save({**state, "evaluated_from": str(controller.source)}, frozen)
@@ -228,7 +235,7 @@ def run_trials(cfg: NasraConfig, run_dir: Path, progress: bool = True) -> tuple[
 
     try:
         if workers == 1:
-            _init_worker(cfg, str(run_dir))
+            _init_worker(cfg, str(run_dir), controller)
             for i in todo:
                 collect(_run_trial(i))
         else:

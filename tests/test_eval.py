@@ -111,6 +111,8 @@ def test_an_eval_keeps_the_weights_it_ran_and_refuses_to_resume_with_other_weigh
     checkpoint.save(shipped, ckpt)
     first = run_eval(tmp_path, "p", "controller=ppo", f"controller.checkpoint={ckpt}", "eval.trials=2", "eval.workers=2")
     assert capsys.readouterr().out.count("nasra: ppo checkpoint") == 1  # not again in each worker
+    run_eval(tmp_path, "p1", "controller=ppo", f"controller.checkpoint={ckpt}", "eval.trials=1", "eval.workers=1")
+    assert capsys.readouterr().out.count("nasra: ppo checkpoint") == 1  # one worker: the main process's controller acts
     frozen = checkpoint.load(tmp_path / "p" / POLICY_FILE)
     assert frozen["evaluated_from"] == str(ckpt) and all(torch.equal(frozen["actor"][k], v) for k, v in shipped["actor"].items())
     moved = {k: v + 0.01 for k, v in shipped["actor"].items()}
